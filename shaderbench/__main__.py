@@ -1,0 +1,7 @@
+"""``python -m shaderbench``: the same entry point as the ``shaderbench`` script."""
+
+import sys
+
+from shaderbench.cli import main
+
+sys.exit(main())

@@ -1,0 +1,187 @@
+"""Diagnostics: a compiler message mapped to a user's file, line and column.
+
+Driver logs are parsed by :mod:`shaderbench.glsl.logparse` into :class:`RawDiagnostic`
+(line numbers of the text the driver saw) and mapped here through a
+:class:`~shaderbench.glsl.linemap.LineMap` into :class:`Diagnostic`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from shaderbench.glsl.linemap import LineMap
+
+__all__ = [
+    "Diagnostic",
+    "RawDiagnostic",
+    "diagnostics_to_json",
+    "format_diagnostics",
+    "map_raw",
+]
+
+SEVERITIES = ("error", "warning", "note")
+
+
+@dataclass(frozen=True)
+class RawDiagnostic:
+    """One message as the driver wrote it: ``line`` is a line of the compiled text.
+
+    ``source`` is the source-string index (``0`` for ``0:12(5)``), or the file name a
+    glslang-style log gives, or None when the message names no line.
+    """
+
+    severity: str
+    message: str
+    line: int | None = None
+    column: int | None = None
+    source: int | str | None = None
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """A message about a user's source, ready to print.
+
+    ``file`` is None for messages that concern no line (link errors, bad ``#version``).
+    ``line`` and ``column`` count from 1. ``source_line`` is the text of that line.
+    ``stage`` is ``"vertex"``, ``"fragment"``, ``"link"`` or another stage name.
+    """
+
+    severity: str
+    message: str
+    file: Path | None = None
+    line: int | None = None
+    column: int | None = None
+    source_line: str | None = None
+    stage: str | None = None
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def is_error(self) -> bool:
+        return self.severity == "error"
+
+    def location(self, root: Path | None = None) -> str:
+        """``path:line:col`` (as much as is known), relative to ``root`` where possible."""
+        if self.file is None:
+            return ""
+        path = _display_path(self.file, root)
+        out = path
+        if self.line is not None:
+            out += f":{self.line}"
+            if self.column is not None:
+                out += f":{self.column}"
+        return out
+
+    def format(self, root: Path | None = None, *, color: bool = False, context: bool = True) -> str:
+        """GCC style: ``path:line:col: error: message``, then the source line and a caret."""
+        loc = self.location(root)
+        sev = self.severity
+        if color:
+            code = {"error": "1;31", "warning": "1;35", "note": "1;36"}.get(sev, "1")
+            sev_s = f"\x1b[{code}m{sev}:\x1b[0m"
+            loc_s = f"\x1b[1m{loc}:\x1b[0m " if loc else ""
+        else:
+            sev_s = f"{sev}:"
+            loc_s = f"{loc}: " if loc else ""
+        stage = f" [{self.stage}]" if self.stage and not loc else ""
+        lines = [f"{loc_s}{sev_s} {self.message}{stage}"]
+        if context and self.source_line is not None:
+            text = self.source_line.rstrip("\n").expandtabs(4)
+            lines.append(f"  {self.line:>4} | {text}")
+            if self.column is not None and self.column >= 1:
+                raw = self.source_line[: self.column - 1]
+                pad = len(raw.expandtabs(4))
+                caret = "^"
+                if color:
+                    caret = f"\x1b[1;32m{caret}\x1b[0m"
+                lines.append(f"  {'':>4} | {' ' * pad}{caret}")
+        lines.extend(f"  note: {n}" for n in self.notes)
+        return "\n".join(lines)
+
+    def to_dict(self, root: Path | None = None) -> dict[str, object]:
+        return {
+            "file": None if self.file is None else _display_path(self.file, root),
+            "line": self.line,
+            "column": self.column,
+            "severity": self.severity,
+            "message": self.message,
+            "source_line": self.source_line,
+            "stage": self.stage,
+        }
+
+
+def _display_path(path: Path, root: Path | None) -> str:
+    if root is not None:
+        try:
+            return path.resolve().relative_to(root.resolve()).as_posix()
+        except ValueError:
+            pass
+        try:
+            return os.path.relpath(path)
+        except ValueError:
+            return str(path)
+    return str(path)
+
+
+def _read_line(path: Path, line: int, cache: dict[Path, list[str]]) -> str | None:
+    if path not in cache:
+        try:
+            cache[path] = path.read_text(encoding="utf-8", errors="replace").splitlines()
+        except OSError:
+            cache[path] = []
+    lines = cache[path]
+    if 1 <= line <= len(lines):
+        return lines[line - 1]
+    return None
+
+
+def map_raw(
+    raw: Iterable[RawDiagnostic],
+    line_map: LineMap | None,
+    *,
+    stage: str | None = None,
+    sources: dict[Path, str] | None = None,
+) -> list[Diagnostic]:
+    """Map driver diagnostics back to user files through ``line_map``.
+
+    ``sources`` optionally gives file texts (as they were compiled) so the quoted source
+    line is the compiled one even if the file changed since. A line the map does not know
+    (an injected line, or a driver's off-by-one past the end) keeps the message, without a
+    file; nothing is dropped.
+    """
+    cache: dict[Path, list[str]] = {}
+    if sources:
+        for p, text in sources.items():
+            cache[p] = text.splitlines()
+    out: list[Diagnostic] = []
+    for r in raw:
+        loc = line_map.lookup(r.line) if (line_map is not None and r.line is not None) else None
+        if loc is None:
+            msg = r.message
+            if r.line is not None:
+                msg = f"{msg} (at generated line {r.line})"
+            out.append(Diagnostic(r.severity, msg, stage=stage))
+            continue
+        src_line = _read_line(loc.file, loc.line, cache)
+        column = r.column
+        if column is not None and src_line is not None and column > len(src_line) + 1:
+            column = None
+        out.append(Diagnostic(r.severity, r.message, loc.file, loc.line, column, src_line, stage))
+    return out
+
+
+def format_diagnostics(
+    diagnostics: Sequence[Diagnostic], root: Path | None = None, *, color: bool = False
+) -> str:
+    return "\n".join(d.format(root, color=color) for d in diagnostics)
+
+
+def diagnostics_to_json(diagnostics: Sequence[Diagnostic], root: Path | None = None) -> str:
+    return json.dumps([d.to_dict(root) for d in diagnostics], indent=2)
+
+
+def with_stage(diagnostics: Iterable[Diagnostic], stage: str) -> list[Diagnostic]:
+    return [replace(d, stage=stage) for d in diagnostics]
