@@ -54,7 +54,7 @@ class LineMap:
         return f"LineMap({len(self._entries)} lines)"
 
     def lookup(self, line: int) -> SourceLocation | None:
-        """The source of generated ``line`` (1-based), or None when it has none or is out of range."""
+        """The source of generated ``line`` (1-based); None if it has none or is out of range."""
         if 1 <= line <= len(self._entries):
             return self._entries[line - 1]
         return None

@@ -1,0 +1,180 @@
+"""Compiling programs, with driver logs mapped back to the user's files, and a program cache."""
+
+from __future__ import annotations
+
+import hashlib
+from collections import OrderedDict
+from dataclasses import dataclass, field
+
+import moderngl
+
+from shaderbench.errors import ShaderCompileError
+from shaderbench.glsl.diagnostics import Diagnostic, map_raw
+from shaderbench.glsl.linemap import LineMap
+from shaderbench.glsl.logparse import parse_log, split_moderngl_error
+from shaderbench.glsl.preprocess import Processed
+from shaderbench.render.gltypes import glsl_type_name
+
+__all__ = ["CompiledProgram", "ProgramCache", "UniformInfo", "compile_program"]
+
+
+@dataclass(frozen=True)
+class UniformInfo:
+    """An active uniform: GLSL type name and array length (1 for a plain uniform)."""
+
+    name: str
+    glsl_type: str
+    array_length: int
+    location: int
+
+
+@dataclass
+class CompiledProgram:
+    """A linked program and what it reads.
+
+    ``attributes``: the active vertex attributes (name -> components), the only ones a mesh
+    uploads. ``uniforms``: the active uniforms in location order.
+    """
+
+    program: moderngl.Program
+    key: str
+    attributes: dict[str, int]
+    uniforms: dict[str, UniformInfo]
+    stages: dict[str, Processed] = field(default_factory=dict)
+
+    def release(self) -> None:
+        self.program.release()
+
+
+def _program_key(stages: dict[str, str]) -> str:
+    h = hashlib.sha1()
+    for name in sorted(stages):
+        h.update(name.encode())
+        h.update(b"\0")
+        h.update(stages[name].encode())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def _diagnose(exc: Exception, stages: dict[str, Processed]) -> list[Diagnostic]:
+    out: list[Diagnostic] = []
+    for stage, log in split_moderngl_error(str(exc)):
+        raw = parse_log(log)
+        processed = stages.get(stage or "")
+        if processed is None:
+            out.extend(map_raw(raw, None, stage=stage))
+        else:
+            out.extend(map_raw(raw, processed.line_map, stage=stage, sources=processed.sources))
+    if not out:
+        out.append(Diagnostic("error", str(exc).strip() or "compile failed"))
+    return out
+
+
+def compile_program(ctx: moderngl.Context, stages: dict[str, Processed]) -> CompiledProgram:
+    """Compile and link ``stages`` (``{"vertex": ..., "fragment": ...}``).
+
+    Raises :class:`ShaderCompileError` with the preprocessing diagnostics, or the driver's
+    diagnostics mapped through each stage's line map.
+    """
+    pre = [d for p in stages.values() for d in p.diagnostics]
+    if any(d.is_error for d in pre):
+        raise ShaderCompileError(_summary(pre), pre)
+    key = _program_key({k: v.code for k, v in stages.items()})
+    try:
+        program = ctx.program(
+            vertex_shader=stages["vertex"].code,
+            fragment_shader=stages["fragment"].code,
+        )
+    except moderngl.Error as exc:
+        diagnostics = pre + _diagnose(exc, stages)
+        raise ShaderCompileError(_summary(diagnostics), diagnostics) from None
+    attributes: dict[str, int] = {}
+    uniforms: dict[str, UniformInfo] = {}
+    for name in program:
+        member = program[name]
+        if isinstance(member, moderngl.Attribute):
+            attributes[name] = member.dimension * member.array_length
+        elif isinstance(member, moderngl.Uniform):
+            uniforms[name] = UniformInfo(
+                name, glsl_type_name(member.gl_type), member.array_length, member.location
+            )
+    uniforms = dict(sorted(uniforms.items(), key=lambda kv: kv[1].location))
+    return CompiledProgram(program, key, attributes, uniforms, dict(stages))
+
+
+def _summary(diagnostics: list[Diagnostic]) -> str:
+    errors = [d for d in diagnostics if d.is_error]
+    if not errors:
+        return "compile failed"
+    first = errors[0]
+    loc = first.location()
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return f"{loc + ': ' if loc else ''}{first.message}{more}"
+
+
+class ProgramCache:
+    """Linked programs keyed by their processed source, so unchanged text never recompiles.
+
+    Failures are cached too (the same broken text is not compiled again). Keeps the
+    ``capacity`` most recently used programs.
+    """
+
+    def __init__(self, ctx: moderngl.Context, capacity: int = 32):
+        self.ctx = ctx
+        self.capacity = capacity
+        self._items: OrderedDict[str, CompiledProgram | ShaderCompileError] = OrderedDict()
+        self._pinned: set[str] = set()
+        self.compiles = 0
+        self.hits = 0
+
+    def pin(self, key: str) -> None:
+        """Never evict (and so never release) the program under ``key``: it is in use."""
+        self._pinned.add(key)
+
+    def unpin(self, key: str) -> None:
+        self._pinned.discard(key)
+
+    def get(self, stages: dict[str, Processed]) -> CompiledProgram:
+        key = _program_key({k: v.code for k, v in stages.items()})
+        item = self._items.get(key)
+        if item is not None:
+            self.hits += 1
+            self._items.move_to_end(key)
+            if isinstance(item, ShaderCompileError):
+                raise item
+            return item
+        self.compiles += 1
+        try:
+            item = compile_program(self.ctx, stages)
+        except ShaderCompileError as exc:
+            self._put(key, exc)
+            raise
+        self._put(key, item)
+        return item
+
+    def _put(self, key: str, item: CompiledProgram | ShaderCompileError) -> None:
+        self._items[key] = item
+        for old_key in list(self._items):
+            if len(self._items) <= self.capacity:
+                break
+            if old_key in self._pinned:
+                continue
+            old = self._items.pop(old_key)
+            if isinstance(old, CompiledProgram):
+                old.release()
+
+    def release(self) -> None:
+        for item in self._items.values():
+            if isinstance(item, CompiledProgram):
+                item.release()
+        self._items.clear()
+
+
+def identity_stage(code: str, name: str = "<generated>") -> Processed:
+    """Wrap generated GLSL (no files) as a :class:`Processed` for :func:`compile_program`."""
+    from pathlib import Path
+
+    n = code.count("\n") + 1
+    return Processed(
+        code=code, line_map=LineMap.identity(Path(name), n), main=Path(name), version=None
+    )

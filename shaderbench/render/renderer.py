@@ -1,0 +1,301 @@
+"""The renderer: one draw of a mesh with a program into float32 targets, read back as arrays.
+
+This package is the only one that imports moderngl. Everything it returns is numpy:
+images are ``(H, W, 4) float32``, top row first (flipped from GL's bottom-up in
+:func:`_read_rgba32f`, the one place that flips read-backs).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from shaderbench.geometry.mesh import ATTRIBUTES, Mesh
+from shaderbench.render.program import CompiledProgram, UniformInfo
+
+__all__ = ["DrawOptions", "Frame", "GpuMesh", "Renderer", "TextureOptions", "to_rgba8"]
+
+_GL_SRGB8_ALPHA8 = 0x8C43
+
+
+@dataclass(frozen=True)
+class DrawOptions:
+    """Fixed-function state of a draw."""
+
+    cull: str = "back"  # "back" | "front" | "none"
+    depth_test: bool = True
+    msaa: int = 1
+    wireframe: bool = False
+    clear_color: tuple[float, float, float, float] = (0.08, 0.08, 0.1, 1.0)
+
+
+@dataclass(frozen=True)
+class TextureOptions:
+    wrap: str = "repeat"  # "repeat" | "clamp"
+    filter: str = "linear"  # "linear" | "nearest"
+    mipmaps: bool = True
+    srgb: bool = False
+
+
+@dataclass
+class Frame:
+    """One rendered frame.
+
+    final : (H, W, 4) float32, the program's own output (location 0), top row first
+    views : name -> (H, W, 4) float32 raw view values (see ``glsl.instrument`` for encoding)
+    render_s : wall time of the draw calls and read-back, seconds (``ctx.finish()`` included)
+    """
+
+    final: np.ndarray
+    views: dict[str, np.ndarray] = field(default_factory=dict)
+    render_s: float = 0.0
+    passes: int = 1
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height)."""
+        return int(self.final.shape[1]), int(self.final.shape[0])
+
+    @property
+    def rgba8(self) -> np.ndarray:
+        """The final image as (H, W, 4) uint8, clamped and rounded (alpha kept)."""
+        return to_rgba8(self.final)
+
+
+def to_rgba8(image: np.ndarray) -> np.ndarray:
+    """(H, W, 4) float in [0, 1] -> uint8, rounding to nearest; NaN becomes 0."""
+    img = np.nan_to_num(np.asarray(image, dtype=np.float32), nan=0.0, posinf=1.0, neginf=0.0)
+    return (np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
+@dataclass
+class GpuMesh:
+    """A mesh's vertex buffers on the GPU, one buffer per attribute, uploaded on demand."""
+
+    mesh: Mesh
+    index_buffer: moderngl.Buffer
+    buffers: dict[str, moderngl.Buffer] = field(default_factory=dict)
+
+    def release(self) -> None:
+        self.index_buffer.release()
+        for b in self.buffers.values():
+            b.release()
+        self.buffers.clear()
+
+
+@dataclass
+class _Target:
+    size: tuple[int, int]
+    count: int
+    samples: int
+    fbo: moderngl.Framebuffer
+    textures: list[moderngl.Texture]
+    resolve: moderngl.Framebuffer | None
+    objects: list[object]
+
+    def release(self) -> None:
+        for obj in self.objects:
+            obj.release()  # type: ignore[attr-defined]
+
+
+def _read_rgba32f(texture: moderngl.Texture) -> np.ndarray:
+    """Read a RGBA32F texture as (H, W, 4) float32, top row first (the one flip)."""
+    w, h = texture.size
+    data = np.frombuffer(texture.read(), dtype=np.float32).reshape(h, w, 4)
+    return data[::-1].copy()
+
+
+class Renderer:
+    """Draws :class:`CompiledProgram` s onto :class:`GpuMesh` es into float32 targets.
+
+    Holds the GPU objects it made (vertex buffers, vertex arrays, textures, targets) and
+    reuses them while their inputs stay the same.
+    """
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self.max_draw_buffers = int(ctx.info.get("GL_MAX_DRAW_BUFFERS", 8))
+        self._targets: dict[tuple[tuple[int, int], int, int], _Target] = {}
+        self._vaos: dict[tuple[int, int, tuple[str, ...]], moderngl.VertexArray] = {}
+        self.uploads = 0  # vertex-attribute uploads, for the "skip what is not needed" bench
+
+    # -- meshes --------------------------------------------------------------------------
+    def upload_mesh(self, mesh: Mesh) -> GpuMesh:
+        """Make the index buffer; attribute buffers follow on first use by a program."""
+        indices = np.ascontiguousarray(mesh.indices, dtype=np.uint32)
+        return GpuMesh(mesh, self.ctx.buffer(indices.tobytes()))
+
+    def _attribute_buffer(self, gpu: GpuMesh, name: str) -> moderngl.Buffer:
+        buf = gpu.buffers.get(name)
+        if buf is None:
+            data = gpu.mesh.attribute(name)
+            if data is None:
+                raise ValueError(f"mesh {gpu.mesh.name!r} has no data for attribute {name}")
+            buf = self.ctx.buffer(np.ascontiguousarray(data, dtype=np.float32).tobytes())
+            gpu.buffers[name] = buf
+            self.uploads += 1
+        return buf
+
+    def vertex_array(self, program: CompiledProgram, gpu: GpuMesh) -> moderngl.VertexArray:
+        """A VAO binding exactly the attributes ``program`` reads."""
+        names = tuple(sorted(program.attributes))
+        key = (id(program.program), id(gpu), names)
+        vao = self._vaos.get(key)
+        if vao is None:
+            content = []
+            for name in names:
+                if name not in ATTRIBUTES:
+                    raise ValueError(
+                        f"the vertex shader reads attribute {name!r}, which no mesh provides "
+                        f"(known: {', '.join(ATTRIBUTES)})"
+                    )
+                comps = program.attributes[name]
+                content.append((self._attribute_buffer(gpu, name), f"{comps}f", name))
+            vao = self.ctx.vertex_array(program.program, content, gpu.index_buffer, 4)
+            self._vaos[key] = vao
+        return vao
+
+    def forget(self, *, program: CompiledProgram | None = None, gpu: GpuMesh | None = None) -> None:
+        """Release the vertex arrays that use ``program`` or ``gpu``."""
+        for key in list(self._vaos):
+            if (program is not None and key[0] == id(program.program)) or (
+                gpu is not None and key[1] == id(gpu)
+            ):
+                self._vaos.pop(key).release()
+
+    # -- textures ------------------------------------------------------------------------
+    def make_texture(self, pixels: np.ndarray, options: TextureOptions) -> moderngl.Texture:
+        """Upload (H, W, 4) uint8 top-down pixels. UV (0, 0) is the image's bottom-left."""
+        h, w = pixels.shape[:2]
+        data = np.ascontiguousarray(pixels[::-1], dtype=np.uint8).tobytes()
+        kwargs = {"internal_format": _GL_SRGB8_ALPHA8} if options.srgb else {}
+        tex = self.ctx.texture((w, h), 4, data, **kwargs)
+        tex.repeat_x = tex.repeat_y = options.wrap == "repeat"
+        near = options.filter == "nearest"
+        if options.mipmaps:
+            tex.build_mipmaps()
+            minf = moderngl.NEAREST_MIPMAP_LINEAR if near else moderngl.LINEAR_MIPMAP_LINEAR
+            tex.anisotropy = 8.0
+        else:
+            minf = moderngl.NEAREST if near else moderngl.LINEAR
+        tex.filter = (minf, moderngl.NEAREST if near else moderngl.LINEAR)
+        return tex
+
+    # -- targets -------------------------------------------------------------------------
+    def _target(self, size: tuple[int, int], count: int, samples: int) -> _Target:
+        key = (size, count, samples)
+        tgt = self._targets.get(key)
+        if tgt is not None:
+            return tgt
+        # Drop targets of other sizes: a GUI resize must not pile up framebuffers.
+        for k in [k for k in self._targets if k[0] != size]:
+            self._targets.pop(k).release()
+        ctx = self.ctx
+        objects: list[object] = []
+        textures = [ctx.texture(size, 4, dtype="f4") for _ in range(count)]
+        for t in textures:
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        objects.extend(textures)
+        if samples > 1:
+            rbs = [ctx.renderbuffer(size, 4, samples=samples, dtype="f4") for _ in range(count)]
+            depth = ctx.depth_renderbuffer(size, samples=samples)
+            fbo = ctx.framebuffer(rbs, depth)
+            resolve = ctx.framebuffer(textures)
+            objects.extend([*rbs, depth, fbo, resolve])
+        else:
+            depth = ctx.depth_renderbuffer(size)
+            fbo = ctx.framebuffer(textures, depth)
+            resolve = None
+            objects.extend([depth, fbo])
+        tgt = _Target(size, count, samples, fbo, textures, resolve, objects)
+        self._targets[key] = tgt
+        return tgt
+
+    # -- drawing -------------------------------------------------------------------------
+    def draw(
+        self,
+        program: CompiledProgram,
+        gpu: GpuMesh,
+        uniforms: Mapping[str, object],
+        textures: Mapping[str, moderngl.Texture],
+        *,
+        size: tuple[int, int],
+        outputs: int = 1,
+        options: DrawOptions = DrawOptions(),
+    ) -> list[np.ndarray]:
+        """Draw once; return ``outputs`` images (locations 0..outputs-1), each (H, W, 4) f4.
+
+        ``uniforms`` maps active uniform names to values (numbers, sequences, or numpy
+        matrices in row-major, column-vector convention); names the program does not use
+        are ignored. ``textures`` maps sampler uniform names to textures.
+        """
+        ctx = self.ctx
+        samples = max(1, options.msaa) if outputs == 1 else 1
+        tgt = self._target(size, outputs, samples)
+        vao = self.vertex_array(program, gpu)
+        for name, value in uniforms.items():
+            info = program.uniforms.get(name)
+            if info is not None and "sampler" not in info.glsl_type:
+                write_uniform(program.program[name], info, value)
+        for unit, (name, tex) in enumerate(textures.items()):
+            if name in program.uniforms:
+                tex.use(location=unit)
+                program.program[name].value = unit
+        tgt.fbo.use()
+        ctx.viewport = (0, 0, *size)
+        tgt.fbo.clear(*options.clear_color, depth=1.0)
+        flags = moderngl.DEPTH_TEST if options.depth_test else moderngl.NOTHING
+        if options.cull != "none":
+            flags |= moderngl.CULL_FACE
+            ctx.front_face = "ccw"
+            ctx.cull_face = options.cull
+        ctx.enable_only(flags)
+        ctx.wireframe = options.wireframe
+        vao.render(moderngl.TRIANGLES)
+        ctx.wireframe = False
+        if tgt.resolve is not None:
+            ctx.copy_framebuffer(tgt.resolve, tgt.fbo)
+        return [_read_rgba32f(t) for t in tgt.textures]
+
+    def timed(self, fn, *args, **kwargs):  # type: ignore[no-untyped-def]
+        """Run ``fn`` and ``ctx.finish()``; return (result, seconds). Wall clock: llvmpipe's
+        timer queries do not measure real time."""
+        t0 = time.perf_counter()
+        result = fn(*args, **kwargs)
+        self.ctx.finish()
+        return result, time.perf_counter() - t0
+
+    def release(self) -> None:
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+        for tgt in self._targets.values():
+            tgt.release()
+        self._targets.clear()
+
+
+_DTYPES = {"u": "u4", "i": "i4", "b": "i4", "d": "f8", "s": "i4"}
+
+
+def write_uniform(uniform: moderngl.Uniform, info: UniformInfo, value: object) -> None:
+    """Write ``value`` to an active uniform; numpy matrices are transposed for GL here.
+
+    Raises ValueError when the number of components does not match the uniform's type.
+    """
+    t = info.glsl_type
+    dtype = _DTYPES.get(t[0], "f4") if not t.startswith("mat") else "f4"
+    arr = np.asarray(value)
+    if arr.ndim == 2 and t.startswith("mat"):
+        arr = arr.T  # row-major numpy, column vectors -> GL's column-major
+    arr = np.ascontiguousarray(arr, dtype=np.float64).astype(dtype).ravel()
+    expected = uniform.dimension * info.array_length
+    if arr.size != expected:
+        raise ValueError(
+            f"uniform {info.name} is {t}{f'[{info.array_length}]' if info.array_length > 1 else ''}"
+            f" ({expected} values) but got {arr.size} value(s)"
+        )
+    uniform.write(arr.tobytes())

@@ -1,0 +1,58 @@
+"""Shared fixtures: a session-scoped EGL context, seeded RNG, strict numpy, image asserts."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PROJECTS = ROOT / "projects"
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--regenerate-golden",
+        action="store_true",
+        help="rewrite golden images instead of comparing against them",
+    )
+
+
+@pytest.fixture(autouse=True)
+def _strict_numpy():
+    old = np.seterr(all="raise")
+    yield
+    np.seterr(**old)
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="session")
+def gl_context():
+    """One EGL standalone context (Mesa llvmpipe on CI) for the whole session."""
+    from shaderbench.errors import ContextError
+    from shaderbench.render.context import create_context
+
+    try:
+        ctx = create_context()
+    except ContextError as exc:  # pragma: no cover - CI installs Mesa
+        pytest.skip(str(exc))
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture
+def ctx(gl_context):
+    """The session context, checked for GL errors before and after each test."""
+    assert gl_context.error == "GL_NO_ERROR"
+    yield gl_context
+    assert gl_context.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def phong_project() -> Path:
+    return PROJECTS / "phong_sphere"
