@@ -1,0 +1,48 @@
+"""Projects: the ``shaderbench.toml`` manifest as a typed, validated description (pure Python).
+
+Only the standard library is imported here, so that ``shaderbench check`` starts fast.
+"""
+
+from shaderbench.project.manifest import (
+    MANIFEST_KEYS,
+    MANIFEST_NAME,
+    PRIMITIVES,
+    SYSTEM_UNIFORMS,
+    Camera,
+    ExportSpec,
+    Manifest,
+    MeshSpec,
+    ModelTransform,
+    ParamSpec,
+    RenderOptions,
+    Shaders,
+    TextureSpec,
+    UniformSpec,
+    UniformValue,
+    ViewSpec,
+    find_manifest,
+    load_manifest,
+    save_uniform_values,
+)
+
+__all__ = [
+    "MANIFEST_KEYS",
+    "MANIFEST_NAME",
+    "PRIMITIVES",
+    "SYSTEM_UNIFORMS",
+    "Camera",
+    "ExportSpec",
+    "Manifest",
+    "MeshSpec",
+    "ModelTransform",
+    "ParamSpec",
+    "RenderOptions",
+    "Shaders",
+    "TextureSpec",
+    "UniformSpec",
+    "UniformValue",
+    "ViewSpec",
+    "find_manifest",
+    "load_manifest",
+    "save_uniform_values",
+]
