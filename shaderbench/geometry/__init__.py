@@ -1,5 +1,54 @@
-"""Geometry: built-in primitives and mesh files as :class:`Mesh` (numpy; no GL)."""
+"""Geometry: built-in primitives and mesh files as :class:`Mesh` (numpy; no GL).
 
+Importing this package is cheap: primitives, checks and framing are pure numpy, and the
+file loaders import trimesh (and the assimp binding) only when a file is read.
+"""
+
+from shaderbench.geometry.checks import (
+    check_mesh,
+    compute_tangents,
+    flat_shaded,
+    smooth_normals,
+    triangle_normals,
+)
+from shaderbench.geometry.framing import frame_mesh
+from shaderbench.geometry.loaders import LOADERS, SUPPORTED_SUFFIXES, load_mesh, resolve_texture
 from shaderbench.geometry.mesh import ATTRIBUTES, Mesh
+from shaderbench.geometry.primitives import (
+    PRIMITIVES,
+    cube,
+    cylinder,
+    icosphere,
+    make_primitive,
+    plane,
+    torus,
+    uv_sphere,
+)
+from shaderbench.geometry.transforms import look_at, model_matrix, normal_matrix, perspective
 
-__all__ = ["ATTRIBUTES", "Mesh"]
+__all__ = [
+    "ATTRIBUTES",
+    "LOADERS",
+    "PRIMITIVES",
+    "SUPPORTED_SUFFIXES",
+    "Mesh",
+    "check_mesh",
+    "compute_tangents",
+    "cube",
+    "cylinder",
+    "flat_shaded",
+    "frame_mesh",
+    "icosphere",
+    "load_mesh",
+    "look_at",
+    "make_primitive",
+    "model_matrix",
+    "normal_matrix",
+    "perspective",
+    "plane",
+    "resolve_texture",
+    "smooth_normals",
+    "torus",
+    "triangle_normals",
+    "uv_sphere",
+]

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import PIL.Image
 
 __all__ = ["ATTRIBUTES", "Mesh"]
 
@@ -28,7 +32,9 @@ class Mesh:
     tangents  : (n, 4) float32 or None, xyz unit and orthogonal to the normal, w = ±1
                 (bitangent = w * cross(normal, tangent))
     indices   : (m, 3) uint32, counter-clockwise front faces (seen from outside)
-    diffuse_texture : the file named by the source's material, if any
+    diffuse_texture : the file named by the source's material, if any (resolved, existing)
+    diffuse_image   : the material's diffuse image when the file carries it (glTF/GLB):
+                      a PIL image held in memory, never written into the project; None otherwise
     warnings  : non-fatal problems found while loading (shown to the user)
     """
 
@@ -40,6 +46,7 @@ class Mesh:
     name: str = "mesh"
     source: Path | None = None
     diffuse_texture: Path | None = None
+    diffuse_image: PIL.Image.Image | None = None
     warnings: list[str] = field(default_factory=list)
 
     @property

@@ -7,30 +7,62 @@ that transpose happens in exactly one place (``render``'s uniform writer).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
+
+def as_vec3(v: object, what: str) -> np.ndarray:
+    a = np.asarray(v, dtype=np.float64).reshape(-1)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be 3 finite numbers, got {v!r}")
+    return a
+
+
 __all__ = ["look_at", "model_matrix", "normal_matrix", "perspective", "rotation_xyz"]
 
 
-def look_at(eye: Sequence[float], target: Sequence[float], up: Sequence[float]) -> np.ndarray:
-    """The view matrix of a camera at ``eye`` looking at ``target``: (4, 4) float64."""
-    eye_v = np.asarray(eye, dtype=np.float64)
-    f = np.asarray(target, dtype=np.float64) - eye_v
-    f /= np.linalg.norm(f)
-    s = np.cross(f, np.asarray(up, dtype=np.float64))
+def look_at(eye: object, target: object, up: object = (0.0, 1.0, 0.0)) -> np.ndarray:
+    """View matrix of a camera at ``eye`` looking at ``target`` (gluLookAt).
+
+    eye, target, up : (3,) float
+    returns         : (4, 4) float64, row-major (upload ``m.T``)
+
+    When ``up`` is parallel to the viewing direction, -Z (or +X when looking along Z)
+    is used instead so the matrix stays valid.
+    """
+    e, t, u = as_vec3(eye, "eye"), as_vec3(target, "target"), as_vec3(up, "up")
+    f = t - e
+    dist = np.linalg.norm(f)
+    if dist == 0.0:
+        raise ValueError("look_at: eye and target are the same point")
+    f /= dist
+    s = np.cross(f, u)
+    if np.linalg.norm(s) < 1e-9 * max(np.linalg.norm(u), 1e-300):
+        alt = np.array([0.0, 0.0, -1.0]) if abs(f[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        s = np.cross(f, alt)
     s /= np.linalg.norm(s)
-    u = np.cross(s, f)
+    u2 = np.cross(s, f)
     m = np.eye(4)
-    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
-    m[:3, 3] = -m[:3, :3] @ eye_v
+    m[0, :3], m[1, :3], m[2, :3] = s, u2, -f
+    m[:3, 3] = -m[:3, :3] @ e
     return m
 
 
-def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
-    """A ``gluPerspective`` projection: (4, 4) float64, depth to NDC [-1, 1]."""
-    f = 1.0 / np.tan(np.radians(fov_y_deg) / 2.0)
+def perspective(fov_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """Perspective projection (gluPerspective): vertical field of view in degrees.
+
+    returns : (4, 4) float64, row-major (upload ``m.T``); maps view-space depth
+              -near -> NDC -1 and -far -> +1
+    """
+    if not 0.0 < fov_deg < 180.0:
+        raise ValueError(f"perspective: fov_deg must be in (0, 180), got {fov_deg}")
+    if not aspect > 0.0 or not math.isfinite(aspect):
+        raise ValueError(f"perspective: aspect must be positive, got {aspect}")
+    if not 0.0 < near < far or not math.isfinite(far):
+        raise ValueError(f"perspective: need 0 < near < far, got near={near}, far={far}")
+    f = 1.0 / math.tan(math.radians(fov_deg) / 2.0)
     m = np.zeros((4, 4))
     m[0, 0] = f / aspect
     m[1, 1] = f
@@ -38,6 +70,18 @@ def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.
     m[2, 3] = 2.0 * far * near / (near - far)
     m[3, 2] = -1.0
     return m
+
+
+def normal_matrix(model: object) -> np.ndarray:
+    """Inverse-transpose of the model matrix's upper 3x3 (for ``u_normal_matrix``).
+
+    model   : (4, 4) float
+    returns : (3, 3) float64, row-major (upload ``m.T``)
+    """
+    m = np.asarray(model, dtype=np.float64)
+    if m.shape != (4, 4):
+        raise ValueError(f"normal_matrix: model must be 4x4, got shape {m.shape}")
+    return np.linalg.inv(m[:3, :3]).T
 
 
 def rotation_xyz(degrees: Sequence[float]) -> np.ndarray:
@@ -61,8 +105,3 @@ def model_matrix(
     m[:3, :3] = rotation_xyz(rotate) @ np.diag(s)
     m[:3, 3] = np.asarray(translate, dtype=np.float64)
     return m
-
-
-def normal_matrix(model: np.ndarray) -> np.ndarray:
-    """Inverse-transpose of the model matrix's upper 3x3: (3, 3) float64."""
-    return np.linalg.inv(np.asarray(model, dtype=np.float64)[:3, :3]).T
