@@ -59,6 +59,10 @@ def _project(text: str) -> Path:
     return Path(text)
 
 
+class _UsageError(Exception):
+    """A combination of arguments argparse cannot express; exit code 2."""
+
+
 # -- output ---------------------------------------------------------------------------------
 def _use_color(stream: Any) -> bool:
     if os.environ.get("NO_COLOR"):
@@ -113,18 +117,201 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 1 if errors else 0
 
 
+def _view_list(wb: Workbench, spec: str | None) -> list[str]:
+    if spec is None:
+        return []
+    if spec.strip() == "all":
+        return wb.view_names()
+    names = [n.strip() for n in spec.split(",") if n.strip()]
+    for n in names:
+        wb.view(n)  # an unknown name is an error before anything renders
+    return names
+
+
 def cmd_render(args: argparse.Namespace) -> int:
+    if args.output is None and args.out_dir is None and args.raw is None:
+        raise _UsageError("render needs -o FILE.png, --out-dir DIR or --raw FILE.npz")
     wb = _open(args)
-    ok = wb.compile()
-    if not ok:
+    if not wb.compile():
         _print_diagnostics(wb.diagnostics, Path.cwd())
         return 1
-    frame = wb.render()
+    names = _view_list(wb, args.views)
+    frame = wb.render(views=names)
     _print_diagnostics(wb.all_diagnostics(), Path.cwd())
-    _write_png(args.output, frame.rgba8)
+    wrote = []
+    if args.output is not None:
+        if names:
+            from shaderbench.imaging import contact_sheet
+
+            tiles = []
+            for name in dict.fromkeys(["final", *names]):
+                mv = wb.display_view(name, frame)
+                extra = [f"{k} {v}" for k, v in (("NaN", mv.nan), ("Inf", mv.inf)) if v]
+                tiles.append((name, "  ".join([mv.label, *extra]), mv.pixels))
+            _write_png(args.output, contact_sheet(tiles))
+        else:
+            _write_png(args.output, frame.rgba8)
+        wrote.append(str(args.output))
+    if args.out_dir is not None:
+        args.out_dir.mkdir(parents=True, exist_ok=True)
+        for name in dict.fromkeys(["final", *names]):
+            path = args.out_dir / f"{name.replace('#', '_')}.png"
+            pixels = frame.rgba8 if name == "final" else wb.display_view(name, frame).pixels
+            _write_png(path, pixels)
+            wrote.append(str(path))
+    if args.raw is not None:
+        import numpy as np
+
+        arrays = {"final": frame.final, **frame.views}
+        if args.raw.parent:
+            args.raw.parent.mkdir(parents=True, exist_ok=True)
+        np.savez(args.raw, **{k.replace("#", "_"): v for k, v in arrays.items()})
+        wrote.append(str(args.raw))
     w, h = frame.size
-    print(f"wrote {args.output} ({w}x{h}, {frame.render_s * 1000:.1f} ms)", file=sys.stderr)
+    passes = f", {len(names)} views in {frame.passes} pass{'es' if frame.passes > 1 else ''}"
+    print(
+        f"wrote {', '.join(wrote)} ({w}x{h}{passes if names else ''}, "
+        f"{frame.render_s * 1000:.1f} ms)",
+        file=sys.stderr,
+    )
     return 1 if any(d.is_error for d in wb.all_diagnostics()) else 0
+
+
+def _format_value(value: Any) -> str:
+    if value is None:
+        return "not reached"
+    parts = []
+    for v in value:
+        if isinstance(v, bool):
+            parts.append("true" if v else "false")
+        elif isinstance(v, int):
+            parts.append(str(v))
+        else:
+            parts.append(f"{v:.9g}")
+    return parts[0] if len(parts) == 1 else "(" + ", ".join(parts) + ")"
+
+
+def cmd_inspect(args: argparse.Namespace) -> int:
+    wb = _open(args)
+    if not wb.compile():
+        _print_diagnostics(wb.diagnostics, Path.cwd())
+        return 1
+    rows = wb.inspect(args.x, args.y)
+    root = Path.cwd()
+    if args.json:
+        import json
+
+        data = {
+            "pixel": [args.x, args.y],
+            "size": list(wb.size),
+            "statements": [r.to_dict(root) for r in rows],
+        }
+        print(json.dumps(data, indent=2))
+        return 0
+    w, h = wb.size
+    print(f"pixel ({args.x}, {args.y}) of {w}x{h}, from the top-left")
+    for r in rows:
+        where = "output"
+        if r.file is not None:
+            where = f"{_relative(r.file, root)}:{r.line}"
+        print(
+            f"  {where:<30} {r.glsl_type:<6} {r.variable:<10} = {_format_value(r.value)}"
+            f"    // {r.text}"
+        )
+    return 0
+
+
+def _relative(path: Path, root: Path) -> str:
+    try:
+        return path.relative_to(root).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def _rename_arg(text: str) -> tuple[str, str]:
+    from shaderbench.export import parse_rename
+
+    try:
+        return parse_rename(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _export_name_arg(text: str) -> str:
+    from shaderbench.export import check_export_name
+
+    try:
+        return check_export_name(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _line_count(text: str) -> int:
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"expected a number of lines >= 0, got {text!r}")
+    return int(text)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from shaderbench.export import export_project
+
+    wb = _open(args)
+    try:
+        report = export_project(
+            wb,
+            to=args.to,
+            layout=args.layout,
+            name=args.name,
+            rename=dict(args.rename or []),
+            force=args.force,
+            dry_run=args.dry_run,
+        )
+    finally:
+        wb.close()
+    for line in report.lines():
+        print(line)
+    print(report.summary(), file=sys.stderr)
+    return 1 if report.refused else 0
+
+
+def cmd_map_log(args: argparse.Namespace) -> int:
+    from shaderbench.export import AmbiguousLogError, map_log
+    from shaderbench.project import load_manifest
+
+    manifest = load_manifest(args.project)
+    if args.to is not None:
+        target = args.to.resolve()
+    elif manifest.export is not None:
+        target = manifest.export.to
+    else:
+        _error(f"{manifest.path} has no [export] table: give the export folder with --to DIR")
+        return 2
+    if args.logfile == "-":
+        log = sys.stdin.read()
+    else:
+        try:
+            log = Path(args.logfile).read_text(encoding="utf-8", errors="replace")
+        except OSError as exc:
+            _error(f"{args.logfile}: cannot read the log: {exc.strerror}")
+            return 2
+    try:
+        diagnostics = map_log(
+            log,
+            project_root=manifest.root,
+            target=target,
+            stage=args.stage,
+            inserted_lines=args.inserted_lines,
+        )
+    except AmbiguousLogError as exc:
+        _error(str(exc))
+        return 2
+    if args.json:
+        from shaderbench.glsl.diagnostics import diagnostics_to_json
+
+        print(diagnostics_to_json(diagnostics, Path.cwd()))
+    else:
+        _print_diagnostics(diagnostics, Path.cwd())
+    return 1 if any(d.is_error for d in diagnostics) else 0
 
 
 # -- parser ---------------------------------------------------------------------------------
@@ -186,12 +373,101 @@ def build_parser() -> argparse.ArgumentParser:
         "-o",
         "--output",
         type=Path,
-        required=True,
         metavar="FILE.png",
-        help="where to write the PNG",
+        help="where to write the PNG (a labelled contact sheet with --views)",
+    )
+    p.add_argument(
+        "--views",
+        metavar="N,L,...|all",
+        help="views to render too: names of main()'s locals, or 'all'",
+    )
+    p.add_argument("--out-dir", type=Path, metavar="DIR", help="write one PNG per view into DIR")
+    p.add_argument(
+        "--raw",
+        type=Path,
+        metavar="FILE.npz",
+        help="write each view's raw float32 (H, W, 4) array under its name",
     )
     scene_args(p)
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser(
+        "inspect",
+        help="every statement's value at one pixel, in source order",
+        description="Step through one pixel: each instrumented statement's "
+        "file:line, variable, type and exact value at (X, Y), "
+        "counted from the top-left.",
+    )
+    project_arg(p)
+    p.add_argument("x", type=int, help="column, from the left")
+    p.add_argument("y", type=int, help="row, from the top")
+    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    scene_args(p)
+    p.set_defaults(func=cmd_inspect)
+
+    p = sub.add_parser(
+        "export",
+        help="write the finished shaders and a uniform manifest into an engine folder",
+        description="Write the shaders (includes inlined, defines resolved, no workbench "
+        "code) and <name>.uniforms.json into an engine folder. Files changed by hand there "
+        "are refused unless --force, which keeps a backup. See docs/export.md.",
+    )
+    project_arg(p)
+    p.add_argument(
+        "--to", type=Path, metavar="DIR", help="the engine folder (default: [export] to)"
+    )
+    p.add_argument(
+        "--layout",
+        choices=("separate", "combined"),
+        help="separate .vert/.frag files, or one .glsl with #ifdef VERTEX_SHADER / "
+        "FRAGMENT_SHADER sections (default: [export] layout, else separate)",
+    )
+    p.add_argument(
+        "--name", type=_export_name_arg, help="file stem (default: [export] name or project)"
+    )
+    p.add_argument(
+        "--rename",
+        type=_rename_arg,
+        action="append",
+        metavar="OLD=NEW",
+        help="rename a uniform or attribute to the engine's name (repeatable; added to "
+        "[export] rename)",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite files changed by hand or not written by shaderbench, keeping "
+        "each as <file>.bak-YYYYmmdd-HHMMSS",
+    )
+    p.add_argument("--dry-run", action="store_true", help="list what would change; write nothing")
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser(
+        "map-log",
+        help="map an engine's driver log for exported shaders back to the project's files",
+        description="Read a compile log that your engine's driver printed for an exported "
+        "shader and print its messages at the project's own files and lines. Exit 1 when "
+        "it holds errors.",
+    )
+    project_arg(p)
+    p.add_argument("logfile", metavar="LOGFILE", help="the driver's log; - reads stdin")
+    p.add_argument(
+        "--to", type=Path, metavar="DIR", help="the export folder (default: [export] to)"
+    )
+    p.add_argument(
+        "--stage",
+        choices=("vertex", "fragment"),
+        help="which exported shader the log is about when it names no file",
+    )
+    p.add_argument(
+        "--inserted-lines",
+        type=_line_count,
+        metavar="N",
+        help="lines the engine inserts after #version (default: 1 for the combined "
+        "layout's #define, else 0)",
+    )
+    p.add_argument("--json", action="store_true", help="print diagnostics as JSON on stdout")
+    p.set_defaults(func=cmd_map_log)
     return parser
 
 
@@ -206,6 +482,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args))
+    except _UsageError as exc:
+        parser.print_usage(sys.stderr)
+        _error(str(exc))
+        return 2
     except ShaderCompileError as exc:
         _print_diagnostics(exc.diagnostics, Path.cwd())
         return 1

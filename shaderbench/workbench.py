@@ -7,8 +7,9 @@ Workbench; the file watcher only queues paths, which :meth:`Workbench.poll` appl
 
 from __future__ import annotations
 
+import difflib
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,22 +18,38 @@ import numpy as np
 
 from shaderbench.errors import (
     ProjectError,
+    ShaderbenchError,
     ShaderCompileError,
     TextureError,
 )
 from shaderbench.geometry.transforms import look_at, model_matrix, normal_matrix, perspective
 from shaderbench.glsl.diagnostics import Diagnostic
+from shaderbench.glsl.linemap import SourceLocation
 from shaderbench.glsl.preprocess import Processed, preprocess
 from shaderbench.project import Manifest, load_manifest
 
 if TYPE_CHECKING:
     import moderngl
 
+    from shaderbench.display import MappedView
     from shaderbench.geometry.mesh import Mesh
+    from shaderbench.glsl.instrument import Probe, ShaderInfo
     from shaderbench.render.program import CompiledProgram, ProgramCache
     from shaderbench.render.renderer import Frame, GpuMesh, Renderer
 
-__all__ = ["Camera", "ReloadReport", "Workbench", "parse_value"]
+__all__ = [
+    "FINAL",
+    "Camera",
+    "InspectRow",
+    "ReloadReport",
+    "View",
+    "ViewError",
+    "Workbench",
+    "parse_value",
+]
+
+#: The name of the view that shows the shader's own output.
+FINAL = "final"
 
 #: System uniforms the workbench sets when a program declares them (docs/glsl-contract.md).
 SYSTEM_UNIFORMS = (
@@ -92,6 +109,55 @@ class Camera:
         tgt = np.asarray(self.target, dtype=np.float64)
         new = tgt + (pos - tgt) * factor
         return replace(self, position=tuple(float(x) for x in new))  # type: ignore[arg-type]
+
+
+class ViewError(ShaderbenchError):
+    """An unknown view name, or a pixel outside the image."""
+
+
+@dataclass(frozen=True)
+class View:
+    """A view: the program's output (``final``) or a value of the fragment shader.
+
+    ``probe`` is None for ``final``. ``glsl_type`` decides how the stored vec4 decodes;
+    ``mapping`` and ``range`` how it is displayed. ``declared_at`` is the local's declaration.
+    """
+
+    name: str
+    probe: Probe | None
+    glsl_type: str | None
+    mapping: str
+    range: tuple[float, float] | None
+    declared_at: SourceLocation | None
+
+
+@dataclass(frozen=True)
+class InspectRow:
+    """One statement's value at the inspected pixel; ``value`` None: not reached there."""
+
+    index: int
+    file: Path | None
+    line: int | None
+    variable: str
+    glsl_type: str
+    text: str
+    value: tuple[float | int | bool, ...] | None
+
+    def to_dict(self, root: Path | None = None) -> dict[str, Any]:
+        f = self.file
+        if f is not None and root is not None:
+            try:
+                f = f.relative_to(root)
+            except ValueError:
+                pass
+        return {
+            "file": None if f is None else f.as_posix(),
+            "line": self.line,
+            "variable": self.variable,
+            "type": self.glsl_type,
+            "statement": self.text,
+            "value": None if self.value is None else list(self.value),
+        }
 
 
 @dataclass
@@ -163,6 +229,9 @@ class Workbench:
         self.camera_override: Camera | None = None
         self.time = 0.0
         self.generation = 0  # bumped on every change that can alter the image
+        self._info: ShaderInfo | None = None
+        self._info_key: str | None = None
+        self._views_cache: list[View] | None = None
 
     # -- GL objects, made on first use ---------------------------------------------------
     @property
@@ -401,40 +470,261 @@ class Workbench:
         self.generation += 1
 
     # -- render --------------------------------------------------------------------------
-    def render(self, *, size: tuple[int, int] | None = None) -> Frame:
-        """Render the final image with the last good program.
+    def render(
+        self,
+        *,
+        views: Sequence[str] | None = None,
+        size: tuple[int, int] | None = None,
+    ) -> Frame:
+        """Render the final image, and the named views, with the last good program.
 
-        Raises :class:`ShaderCompileError` when no program ever compiled, and
-        :class:`MeshError` / :class:`TextureError` for unusable assets.
+        ``views`` are names from :meth:`view_names` (``"final"`` is always rendered).
+        All views render in one pass per batch of ``max_draw_buffers - 1``; views nobody
+        asked for are not instrumented. Raises :class:`ShaderCompileError` when no program
+        ever compiled, :class:`ViewError` for an unknown view, and :class:`MeshError` /
+        :class:`TextureError` for unusable assets.
         """
-        from shaderbench.render.renderer import DrawOptions, Frame
+        from shaderbench.render.renderer import Frame
 
+        self._require_program()
+        if size is not None and size != self.size:
+            self.size_override = size
+        wanted = [self.view(n) for n in (views or ()) if n != FINAL]
+        batches = self._batches([v.probe for v in wanted if v.probe is not None])
+        frame = Frame(final=np.zeros((0, 0, 4), np.float32))
+        if not batches:
+            (final,), seconds = self._draw(*self._program_for(()))
+            frame.final, frame.render_s, frame.pass_s = final, seconds, [seconds]
+            return frame
+        frame.passes = len(batches)
+        for batch in batches:
+            program, outputs = self._program_for(batch)
+            images, seconds = self._draw(program, outputs)
+            frame.pass_s.append(seconds)
+            if not frame.final.size:
+                frame.final = images[0]
+            for probe, location in outputs:
+                frame.views[probe.name] = images[location]
+        frame.render_s = sum(frame.pass_s)
+        return frame
+
+    def _require_program(self) -> None:
         if self.program is None and not self.compile():
             raise ShaderCompileError(
                 "the shaders do not compile and there is no earlier good program",
                 self.diagnostics,
             )
-        assert self.program is not None
-        if size is not None and size != self.size:
-            self.size_override = size
+
+    def _draw(
+        self,
+        program: CompiledProgram,
+        outputs: Sequence[tuple[Probe, int]],
+        pixel: tuple[int, int] | None = None,
+    ) -> tuple[list[np.ndarray], float]:
+        """One pass of ``program``; ``outputs`` are its view locations. (images, seconds)"""
+        from shaderbench.render.renderer import DrawOptions
+
         gpu = self._ensure_mesh()
         textures = self._ensure_textures()
-        uniforms = self._checked_uniforms(self.program)
+        self._checked_uniforms(program)
         opts = self.manifest.render
         options = DrawOptions(
             opts.cull, opts.depth_test, opts.msaa, opts.wireframe, self.manifest.clear_color
         )
-        (images,), seconds = self.renderer.timed(
-            lambda: (
-                self.renderer.draw(
-                    self.program, gpu, uniforms, textures, size=self.size, options=options
-                ),
+        n = 1 + max((loc for _, loc in outputs), default=0)
+        return self.renderer.timed(
+            self.renderer.draw,
+            program,
+            gpu,
+            {},
+            textures,
+            size=self.size,
+            outputs=n,
+            options=options,
+            pixel=pixel,
+        )
+
+    # -- views ---------------------------------------------------------------------------
+    @property
+    def shader_info(self) -> ShaderInfo | None:
+        """The fragment shader's locals and assignment sites (None if it cannot be read)."""
+        from shaderbench.glsl.instrument import InstrumentError, analyze
+
+        if self.program is None:
+            return None
+        key = self.program.key
+        if self._info_key != key:
+            frag = self.stages["fragment"]
+            self._info_key = key
+            self._views_cache = None
+            self.warnings = [w for w in self.warnings if w.stage != "views"]
+            try:
+                self._info = analyze(frag.code, frag.line_map)
+            except InstrumentError as exc:
+                self._info = None
+                loc = exc.location
+                self.warnings.append(
+                    Diagnostic(
+                        "warning",
+                        f"views are unavailable: {exc}",
+                        loc.file if loc else frag.main,
+                        loc.line if loc else None,
+                        stage="views",
+                    )
+                )
+        return self._info
+
+    def views(self) -> list[View]:
+        """Every view this project offers, ``final`` first, then in source order (or in the
+        manifest's order when ``[[views]]`` chooses them)."""
+        from shaderbench.glsl.instrument import Probe
+
+        info = self.shader_info
+        if self._views_cache is not None:
+            return self._views_cache
+        out = [
+            View(
+                FINAL,
+                None,
+                info.outputs[0].glsl_type if info and info.outputs else "vec4",
+                "unit",
+                None,
+                None,
+            )
+        ]
+        if info is None:
+            self._views_cache = out
+            return out
+        by_label = {loc.label: loc for loc in info.locals}
+
+        def local_view(name: str, label: str, mapping: str, rng: Any) -> View | None:
+            loc = by_label.get(label)
+            if loc is None or not loc.viewable:
+                why = "no such local in main()" if loc is None else loc.reason
+                self._warn_once(f"view {name!r}: {label!r} cannot be shown ({why})", "views")
+                return None
+            where = self.stages["fragment"].line_map.lookup(loc.decl_line)
+            return View(name, Probe(name, "local", label), loc.glsl_type, mapping, rng, where)
+
+        specs = self.manifest.views
+        if not specs:
+            for loc in info.locals:
+                if loc.viewable:
+                    v = local_view(loc.label, loc.label, "auto", None)
+                    if v is not None:
+                        out.append(v)
+        for spec in specs:
+            if spec.name == FINAL:
+                out[0] = replace(out[0], mapping=spec.mapping, range=spec.range)
+                continue
+            if spec.expr is not None:
+                probe = Probe(spec.name, "expr", spec.expr, spec.type)
+                out.append(View(spec.name, probe, spec.type, spec.mapping, spec.range, None))
+                continue
+            v = local_view(spec.name, spec.source or spec.name, spec.mapping, spec.range)
+            if v is not None:
+                out.append(v)
+        self._views_cache = out
+        return out
+
+    def view_names(self) -> list[str]:
+        return [v.name for v in self.views()]
+
+    def view(self, name: str) -> View:
+        self._require_program()
+        for v in self.views():
+            if v.name == name:
+                return v
+        names = self.view_names()
+        hint = difflib.get_close_matches(name, names, n=1)
+        raise ViewError(
+            f"unknown view {name!r}"
+            + (f"; did you mean {hint[0]!r}?" if hint else "")
+            + f" (available: {', '.join(names)})"
+        )
+
+    def display_view(self, name: str, frame: Frame, *, overlays: bool = True) -> MappedView:
+        """A view of ``frame`` mapped for display (with NaN/Inf/negative overlays)."""
+        from shaderbench.display import map_view
+
+        v = self.view(name)
+        raw = frame.final if name == FINAL else frame.views[name]
+        return map_view(raw, v.glsl_type, v.mapping, v.range, overlays=overlays)
+
+    def _batches(self, probes: Sequence[Probe]) -> list[list[Probe]]:
+        info = self.shader_info
+        first = 1
+        if info is not None:
+            ends = [(o.location or 0) + o.count for o in info.outputs]
+            first = max([1, *ends])
+        per = max(1, self.renderer.max_draw_buffers - first)
+        return [list(probes[i : i + per]) for i in range(0, len(probes), per)]
+
+    def _program_for(
+        self, probes: Sequence[Probe]
+    ) -> tuple[CompiledProgram, list[tuple[Probe, int]]]:
+        """The last good program instrumented for ``probes`` (itself when there are none)."""
+        from shaderbench.glsl.instrument import instrument
+
+        assert self.program is not None
+        if not probes:
+            return self.program, []
+        frag = self.stages["fragment"]
+        inst = instrument(frag.code, frag.line_map, probes)
+        stages = {
+            "vertex": self.stages["vertex"],
+            "fragment": replace(frag, code=inst.code, line_map=inst.line_map, diagnostics=[]),
+        }
+        program = self.cache.get(stages)
+        return program, [(o.probe, o.location) for o in inst.outputs]
+
+    def inspect(self, x: int, y: int) -> list[InspectRow]:
+        """Every instrumented statement's value at pixel (x, y) from the top-left, in source
+        order, then the final output: a step-through of one pixel."""
+        from shaderbench.display import decode_value
+        from shaderbench.glsl.instrument import Probe
+
+        self._require_program()
+        w, h = self.size
+        if not (0 <= x < w and 0 <= y < h):
+            raise ViewError(f"pixel ({x}, {y}) is outside the {w}x{h} image")
+        info = self.shader_info
+        frag = self.stages["fragment"]
+        sites = [s for s in (info.sites if info else ()) if s.local.viewable]
+        probes = [Probe(f"site{s.index}", "site", s.index) for s in sites]
+        values: dict[str, np.ndarray] = {}
+        final = None
+        for batch in self._batches(probes) or [[]]:
+            program, outputs = self._program_for(batch)
+            images, _ = self._draw(program, outputs, pixel=(x, y))
+            final = images[0][0, 0]
+            for probe, location in outputs:
+                values[probe.name] = images[location][0, 0]
+        rows = []
+        for s in sites:
+            loc = frag.line_map.lookup(s.line)
+            rows.append(
+                InspectRow(
+                    s.index,
+                    loc.file if loc else None,
+                    loc.line if loc else None,
+                    s.local.label,
+                    s.local.glsl_type,
+                    s.text,
+                    decode_value(values[f"site{s.index}"], s.local.glsl_type),
+                )
+            )
+        out_name = info.output if info and info.output else "final"
+        assert final is not None
+        rows.append(
+            InspectRow(
+                len(rows), None, None, out_name, "vec4", "final output", decode_value(final, "vec4")
             )
         )
-        return Frame(final=images[0], render_s=seconds)
+        return rows
 
     def _checked_uniforms(self, program: CompiledProgram) -> dict[str, Any]:
-        """System + user uniforms the program declares, with mismatches reported."""
+        """Write the system and user uniforms ``program`` declares; report mismatches."""
         from shaderbench.render.renderer import write_uniform
 
         values = {**self.uniform_values(), **self.system_uniforms()}

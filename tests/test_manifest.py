@@ -101,7 +101,7 @@ u_diffuse_map = "mesh:diffuse"
 
 [textures.u_normal_map]
 file = "tex/normal.png"
-wrap = "mirror"
+wrap = "clamp"
 filter = "nearest"
 mipmaps = false
 srgb = false
@@ -206,7 +206,7 @@ def test_full_manifest_every_field(tmp_path: Path) -> None:
             "u_normal_map",
             root.resolve() / "tex/normal.png",
             from_mesh=False,
-            wrap="mirror",
+            wrap="clamp",
             filter="nearest",
             mipmaps=False,
             srgb=False,

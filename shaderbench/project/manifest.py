@@ -231,7 +231,7 @@ class TextureSpec:
     wrap: str = "repeat"
     filter: str = "linear"
     mipmaps: bool = True
-    srgb: bool = True
+    srgb: bool = False
 
 
 @dataclass(frozen=True)
@@ -715,10 +715,10 @@ def _texture_file(v: Any, k: str, root: Path) -> Path | None:
 
 _TEXTURE_FIELDS = (
     _Field("file", _texture_file, what=f'an image file or "{_MESH_TEXTURE}"'),
-    _Field("wrap", _choice("repeat", "clamp", "mirror"), "repeat"),
+    _Field("wrap", _choice("repeat", "clamp"), "repeat"),
     _Field("filter", _choice("linear", "nearest"), "linear"),
     _Field("mipmaps", _bool, True),
-    _Field("srgb", _bool, True),
+    _Field("srgb", _bool, False),
 )
 
 

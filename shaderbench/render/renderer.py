@@ -15,11 +15,14 @@ import moderngl
 import numpy as np
 
 from shaderbench.geometry.mesh import ATTRIBUTES, Mesh
+from shaderbench.glsl.instrument import NOT_REACHED_BITS
 from shaderbench.render.program import CompiledProgram, UniformInfo
 
 __all__ = ["DrawOptions", "Frame", "GpuMesh", "Renderer", "TextureOptions", "to_rgba8"]
 
 _GL_SRGB8_ALPHA8 = 0x8C43
+#: The float whose bits are ``glsl.instrument.NOT_REACHED_BITS`` (a quiet-NaN payload).
+_NOT_REACHED = float(np.array([NOT_REACHED_BITS], dtype=np.uint32).view(np.float32)[0])
 
 
 @dataclass(frozen=True)
@@ -47,13 +50,15 @@ class Frame:
 
     final : (H, W, 4) float32, the program's own output (location 0), top row first
     views : name -> (H, W, 4) float32 raw view values (see ``glsl.instrument`` for encoding)
-    render_s : wall time of the draw calls and read-back, seconds (``ctx.finish()`` included)
+    render_s : wall time of the draw calls and read-backs, seconds (``ctx.finish()`` included)
+    pass_s : the same for each pass (one pass per batch of views)
     """
 
     final: np.ndarray
     views: dict[str, np.ndarray] = field(default_factory=dict)
     render_s: float = 0.0
     passes: int = 1
+    pass_s: list[float] = field(default_factory=list)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -93,6 +98,7 @@ class _Target:
     count: int
     samples: int
     fbo: moderngl.Framebuffer
+    first: moderngl.Framebuffer | None  # location 0 alone, to clear it apart from the views
     textures: list[moderngl.Texture]
     resolve: moderngl.Framebuffer | None
     objects: list[object]
@@ -211,7 +217,11 @@ class Renderer:
             fbo = ctx.framebuffer(textures, depth)
             resolve = None
             objects.extend([depth, fbo])
-        tgt = _Target(size, count, samples, fbo, textures, resolve, objects)
+        first = None
+        if count > 1:
+            first = ctx.framebuffer(textures[:1], depth)
+            objects.append(first)
+        tgt = _Target(size, count, samples, fbo, first, textures, resolve, objects)
         self._targets[key] = tgt
         return tgt
 
@@ -226,8 +236,12 @@ class Renderer:
         size: tuple[int, int],
         outputs: int = 1,
         options: DrawOptions = DrawOptions(),
+        pixel: tuple[int, int] | None = None,
     ) -> list[np.ndarray]:
         """Draw once; return ``outputs`` images (locations 0..outputs-1), each (H, W, 4) f4.
+
+        With ``pixel=(x, y)`` (from the top-left) only that texel is read back: (1, 1, 4).
+        Locations above 0 are cleared to the views' not-reached marker first.
 
         ``uniforms`` maps active uniform names to values (numbers, sequences, or numpy
         matrices in row-major, column-vector convention); names the program does not use
@@ -245,9 +259,14 @@ class Renderer:
             if name in program.uniforms:
                 tex.use(location=unit)
                 program.program[name].value = unit
-        tgt.fbo.use()
         ctx.viewport = (0, 0, *size)
-        tgt.fbo.clear(*options.clear_color, depth=1.0)
+        if tgt.first is not None:
+            # Views start as "not reached" where no fragment lands (background, discard).
+            tgt.fbo.clear(*(_NOT_REACHED,) * 4, depth=1.0)
+            tgt.first.clear(*options.clear_color, depth=1.0)
+        else:
+            tgt.fbo.clear(*options.clear_color, depth=1.0)
+        tgt.fbo.use()
         flags = moderngl.DEPTH_TEST if options.depth_test else moderngl.NOTHING
         if options.cull != "none":
             flags |= moderngl.CULL_FACE
@@ -259,6 +278,18 @@ class Renderer:
         ctx.wireframe = False
         if tgt.resolve is not None:
             ctx.copy_framebuffer(tgt.resolve, tgt.fbo)
+        if pixel is not None:
+            x, y = pixel  # top-left origin, like every image this module returns
+            fbo = tgt.resolve or tgt.fbo
+            return [
+                np.frombuffer(
+                    fbo.read(
+                        viewport=(x, size[1] - 1 - y, 1, 1), components=4, attachment=k, dtype="f4"
+                    ),
+                    dtype=np.float32,
+                ).reshape(1, 1, 4)
+                for k in range(outputs)
+            ]
         return [_read_rgba32f(t) for t in tgt.textures]
 
     def timed(self, fn, *args, **kwargs):  # type: ignore[no-untyped-def]
