@@ -550,8 +550,9 @@ class Workbench:
         """The fragment shader's locals and assignment sites (None if it cannot be read)."""
         from shaderbench.glsl.instrument import InstrumentError, analyze
 
-        if self.program is None:
+        if self.program is None and not self.compile():
             return None
+        assert self.program is not None
         key = self.program.key
         if self._info_key != key:
             frag = self.stages["fragment"]
