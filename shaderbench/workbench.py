@@ -503,7 +503,7 @@ class Workbench:
             frame.pass_s.append(seconds)
             if not frame.final.size:
                 frame.final = images[0]
-            for probe, location in outputs:
+            for probe, location, _ in outputs:
                 frame.views[probe.name] = images[location]
         frame.render_s = sum(frame.pass_s)
         return frame
@@ -518,10 +518,13 @@ class Workbench:
     def _draw(
         self,
         program: CompiledProgram,
-        outputs: Sequence[tuple[Probe, int]],
+        outputs: Sequence[tuple[Probe, int, str | None]],
         pixel: tuple[int, int] | None = None,
+        *,
+        read: bool = True,
     ) -> tuple[list[np.ndarray], float]:
         """One pass of ``program``; ``outputs`` are its view locations. (images, seconds)"""
+        from shaderbench.display import components
         from shaderbench.render.renderer import DrawOptions
 
         gpu = self._ensure_mesh()
@@ -531,7 +534,11 @@ class Workbench:
         options = DrawOptions(
             opts.cull, opts.depth_test, opts.msaa, opts.wireframe, self.manifest.clear_color
         )
-        n = 1 + max((loc for _, loc in outputs), default=0)
+        n = 1 + max((loc for _, loc, _ in outputs), default=0)
+        comps = [4] * n  # the user's own outputs: RGBA
+        for _, loc, glsl_type in outputs:
+            c = components(glsl_type)
+            comps[loc] = 4 if c > 2 else c  # RGB32F is not color-renderable everywhere
         return self.renderer.timed(
             self.renderer.draw,
             program,
@@ -539,9 +546,10 @@ class Workbench:
             {},
             textures,
             size=self.size,
-            outputs=n,
+            outputs=comps,
             options=options,
             pixel=pixel,
+            read=read,
         )
 
     # -- views ---------------------------------------------------------------------------
@@ -663,7 +671,7 @@ class Workbench:
 
     def _program_for(
         self, probes: Sequence[Probe]
-    ) -> tuple[CompiledProgram, list[tuple[Probe, int]]]:
+    ) -> tuple[CompiledProgram, list[tuple[Probe, int, str | None]]]:
         """The last good program instrumented for ``probes`` (itself when there are none)."""
         from shaderbench.glsl.instrument import instrument
 
@@ -677,7 +685,7 @@ class Workbench:
             "fragment": replace(frag, code=inst.code, line_map=inst.line_map, diagnostics=[]),
         }
         program = self.cache.get(stages)
-        return program, [(o.probe, o.location) for o in inst.outputs]
+        return program, [(o.probe, o.location, o.glsl_type) for o in inst.outputs]
 
     def inspect(self, x: int, y: int) -> list[InspectRow]:
         """Every instrumented statement's value at pixel (x, y) from the top-left, in source
@@ -699,7 +707,7 @@ class Workbench:
             program, outputs = self._program_for(batch)
             images, _ = self._draw(program, outputs, pixel=(x, y))
             final = images[0][0, 0]
-            for probe, location in outputs:
+            for probe, location, _ in outputs:
                 values[probe.name] = images[location][0, 0]
         rows = []
         for s in sites:

@@ -45,9 +45,22 @@ def gl_context():
     ctx.release()
 
 
+@pytest.fixture(autouse=True)
+def _current_gl_context(request):
+    """Make the session context current again before each test that has it.
+
+    CLI tests create a context of their own (as the command does), which becomes the
+    current one; GL calls on the session context must not go to it.
+    """
+    if "gl_context" in request.fixturenames:
+        request.getfixturevalue("gl_context").mglo.__enter__()
+    yield
+
+
 @pytest.fixture
 def ctx(gl_context):
     """The session context, checked for GL errors before and after each test."""
+    gl_context.mglo.__enter__()
     assert gl_context.error == "GL_NO_ERROR"
     yield gl_context
     assert gl_context.error == "GL_NO_ERROR"

@@ -8,7 +8,7 @@ images are ``(H, W, 4) float32``, top row first (flipped from GL's bottom-up in
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import moderngl
@@ -95,7 +95,7 @@ class GpuMesh:
 @dataclass
 class _Target:
     size: tuple[int, int]
-    count: int
+    components: tuple[int, ...]  # channels of each color attachment (location order)
     samples: int
     fbo: moderngl.Framebuffer
     first: moderngl.Framebuffer | None  # location 0 alone, to clear it apart from the views
@@ -109,10 +109,26 @@ class _Target:
 
 
 def _read_rgba32f(texture: moderngl.Texture) -> np.ndarray:
-    """Read a RGBA32F texture as (H, W, 4) float32, top row first (the one flip)."""
+    """Read a float32 texture as (H, W, 4) float32, top row first (the one flip)."""
     w, h = texture.size
-    data = np.frombuffer(texture.read(), dtype=np.float32).reshape(h, w, 4)
-    return data[::-1].copy()
+    c = texture.components
+    data = np.frombuffer(texture.read(), dtype=np.float32).reshape(h, w, c)
+    return _widen(data[::-1])
+
+
+def _widen(data: np.ndarray) -> np.ndarray:
+    """(H, W, c) with c in 1, 2, 4 -> (H, W, 4) in the views' vec4 encoding (a copy)."""
+    c = data.shape[-1]
+    if c == 4:
+        return data.copy()
+    out = np.empty((*data.shape[:2], 4), dtype=np.float32)
+    out[..., 3] = 1.0
+    if c == 1:
+        out[..., :3] = data
+    else:
+        out[..., :2] = data
+        out[..., 2] = 0.0
+    return out
 
 
 class Renderer:
@@ -125,8 +141,9 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.max_draw_buffers = int(ctx.info.get("GL_MAX_DRAW_BUFFERS", 8))
-        self._targets: dict[tuple[tuple[int, int], int, int], _Target] = {}
+        self._targets: dict[tuple[tuple[int, int], tuple[int, ...], int], _Target] = {}
         self._vaos: dict[tuple[int, int, tuple[str, ...]], moderngl.VertexArray] = {}
+        self._unbound: moderngl.Framebuffer | None = None
         self.uploads = 0  # vertex-attribute uploads, for the "skip what is not needed" bench
 
     # -- meshes --------------------------------------------------------------------------
@@ -192,8 +209,8 @@ class Renderer:
         return tex
 
     # -- targets -------------------------------------------------------------------------
-    def _target(self, size: tuple[int, int], count: int, samples: int) -> _Target:
-        key = (size, count, samples)
+    def _target(self, size: tuple[int, int], components: tuple[int, ...], samples: int) -> _Target:
+        key = (size, components, samples)
         tgt = self._targets.get(key)
         if tgt is not None:
             return tgt
@@ -202,12 +219,12 @@ class Renderer:
             self._targets.pop(k).release()
         ctx = self.ctx
         objects: list[object] = []
-        textures = [ctx.texture(size, 4, dtype="f4") for _ in range(count)]
+        textures = [ctx.texture(size, c, dtype="f4") for c in components]
         for t in textures:
             t.filter = (moderngl.NEAREST, moderngl.NEAREST)
         objects.extend(textures)
         if samples > 1:
-            rbs = [ctx.renderbuffer(size, 4, samples=samples, dtype="f4") for _ in range(count)]
+            rbs = [ctx.renderbuffer(size, c, samples=samples, dtype="f4") for c in components]
             depth = ctx.depth_renderbuffer(size, samples=samples)
             fbo = ctx.framebuffer(rbs, depth)
             resolve = ctx.framebuffer(textures)
@@ -218,10 +235,10 @@ class Renderer:
             resolve = None
             objects.extend([depth, fbo])
         first = None
-        if count > 1:
+        if len(components) > 1:
             first = ctx.framebuffer(textures[:1], depth)
             objects.append(first)
-        tgt = _Target(size, count, samples, fbo, first, textures, resolve, objects)
+        tgt = _Target(size, components, samples, fbo, first, textures, resolve, objects)
         self._targets[key] = tgt
         return tgt
 
@@ -234,13 +251,20 @@ class Renderer:
         textures: Mapping[str, moderngl.Texture],
         *,
         size: tuple[int, int],
-        outputs: int = 1,
+        outputs: int | Sequence[int] = 1,
         options: DrawOptions = DrawOptions(),
         pixel: tuple[int, int] | None = None,
+        read: bool = True,
     ) -> list[np.ndarray]:
-        """Draw once; return ``outputs`` images (locations 0..outputs-1), each (H, W, 4) f4.
+        """Draw once; return one image per location 0..n-1, each (H, W, 4) float32.
 
-        With ``pixel=(x, y)`` (from the top-left) only that texel is read back: (1, 1, 4).
+        ``outputs`` is the number of RGBA32F targets, or the channel count (1, 2 or 4) of
+        each: a view that carries a float needs only an R32F target, a quarter of the
+        bandwidth. Fewer channels are widened on read-back to the views' vec4 encoding
+        (``glsl.instrument``): 1 -> (v, v, v, 1), 2 -> (x, y, 0, 1).
+
+        With ``pixel=(x, y)`` (from the top-left) only that texel is read back: (1, 1, 4);
+        with ``read=False`` nothing is (benchmarks time the pass alone).
         Locations above 0 are cleared to the views' not-reached marker first.
 
         ``uniforms`` maps active uniform names to values (numbers, sequences, or numpy
@@ -248,8 +272,33 @@ class Renderer:
         are ignored. ``textures`` maps sampler uniform names to textures.
         """
         ctx = self.ctx
-        samples = max(1, options.msaa) if outputs == 1 else 1
-        tgt = self._target(size, outputs, samples)
+        previous = ctx.fbo  # the GUI's screen: bound again when this draw is done
+        try:
+            return self._draw(program, gpu, uniforms, textures, size, outputs, options, pixel, read)
+        finally:
+            if previous is not None:
+                previous.use()
+            else:  # standalone: bind no target, so releasing ours never leaves a dead binding
+                if self._unbound is None:
+                    self._unbound = ctx.detect_framebuffer(0)
+                self._unbound.use()
+
+    def _draw(
+        self,
+        program: CompiledProgram,
+        gpu: GpuMesh,
+        uniforms: Mapping[str, object],
+        textures: Mapping[str, moderngl.Texture],
+        size: tuple[int, int],
+        outputs: int | Sequence[int],
+        options: DrawOptions,
+        pixel: tuple[int, int] | None,
+        read: bool,
+    ) -> list[np.ndarray]:
+        ctx = self.ctx
+        comps = (4,) * outputs if isinstance(outputs, int) else tuple(outputs)
+        samples = max(1, options.msaa) if len(comps) == 1 else 1
+        tgt = self._target(size, comps, samples)
         vao = self.vertex_array(program, gpu)
         for name, value in uniforms.items():
             info = program.uniforms.get(name)
@@ -278,18 +327,18 @@ class Renderer:
         ctx.wireframe = False
         if tgt.resolve is not None:
             ctx.copy_framebuffer(tgt.resolve, tgt.fbo)
+        if not read:
+            return []
         if pixel is not None:
             x, y = pixel  # top-left origin, like every image this module returns
             fbo = tgt.resolve or tgt.fbo
-            return [
-                np.frombuffer(
-                    fbo.read(
-                        viewport=(x, size[1] - 1 - y, 1, 1), components=4, attachment=k, dtype="f4"
-                    ),
-                    dtype=np.float32,
-                ).reshape(1, 1, 4)
-                for k in range(outputs)
-            ]
+            reads = []
+            for k, c in enumerate(comps):
+                texel = fbo.read(
+                    viewport=(x, size[1] - 1 - y, 1, 1), components=c, attachment=k, dtype="f4"
+                )
+                reads.append(_widen(np.frombuffer(texel, dtype=np.float32).reshape(1, 1, c)))
+            return reads
         return [_read_rgba32f(t) for t in tgt.textures]
 
     def timed(self, fn, *args, **kwargs):  # type: ignore[no-untyped-def]

@@ -1,0 +1,169 @@
+"""The once-per-frame work outside ImGui's frame: file changes, compiles, renders, uploads.
+
+Runs in hello_imgui's ``pre_new_frame`` callback, on the GL thread, before any panel is
+drawn. Nothing is rendered unless something that alters the image changed
+(``Workbench.generation``), the set of visible views changed, or a pixel was picked: when
+nothing changes, a frame costs a few dictionary lookups.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import traceback
+
+from imgui_bundle import hello_imgui, imgui
+
+from shaderbench.errors import ShaderbenchError, ShaderCompileError
+from shaderbench.gui import editor, wbapi
+from shaderbench.gui.state import AppState
+from shaderbench.gui.textures import bind_screen
+
+__all__ = ["update"]
+
+
+def update(state: AppState) -> None:
+    """Drain file changes, compile what was typed, render what changed, upload it."""
+    wb = state.wb
+    if wb is None:
+        return
+    gl_used = False
+    _file_changes(state)
+    _compile_as_you_type(state)
+    gl_used |= _render(state)
+    gl_used |= _inspect(state)
+    gl_used |= _upload(state)
+    if gl_used and state.ctx is not None:
+        io = imgui.get_io()
+        fb = (
+            int(io.display_size.x * io.display_framebuffer_scale.x),
+            int(io.display_size.y * io.display_framebuffer_scale.y),
+        )
+        bind_screen(state.ctx, fb)
+
+
+def _file_changes(state: AppState) -> None:
+    if state.watch is None:
+        return
+    try:
+        report = state.watch.poll()
+    except ShaderbenchError as exc:
+        state.message(str(exc), "error")
+        return
+    if report is not None:
+        editor.after_reload(state, report)
+    if state.watch.pending():
+        hello_imgui.request_refresh()  # the burst settles in a few ms: look again soon
+
+
+def _compile_as_you_type(state: AppState) -> None:
+    wb = state.wb
+    assert wb is not None
+    edited = [b.edited_at for b in state.buffers.values() if b.edited_at is not None]
+    if not edited:
+        return
+    if not state.compile_as_you_type or not wbapi.supports_buffer_compile(wb):
+        for b in state.buffers.values():
+            b.edited_at = None
+        return
+    if time.monotonic() - max(edited) < state.edit_delay_s:
+        hello_imgui.request_refresh()  # come back when the typing pause is long enough
+        return
+    for b in state.buffers.values():
+        b.edited_at = None
+    buffers = {b.path: b.editor.get_text() for b in state.buffers.values() if b.dirty}
+    try:
+        wbapi.compile_buffers(wb, buffers)
+    except ShaderbenchError as exc:
+        state.message(str(exc), "error")
+    editor.refresh_markers(state)
+
+
+def _wanted_views(state: AppState) -> tuple[str, ...]:
+    wanted = set(state.views.visible)
+    if state.inspector.pixel is not None:
+        wanted.add(state.inspector.view)
+    wanted.discard(wbapi.FINAL)
+    names = state.views.names
+    return tuple(sorted(wanted, key=lambda n: names.index(n) if n in names else len(names)))
+
+
+def _render(state: AppState) -> bool:
+    wb = state.wb
+    assert wb is not None
+    views = _wanted_views(state)
+    key = (wb.generation, views, wb.size)
+    if key == state.rendered_key:
+        return False
+    state.rendered_key = key
+    try:
+        frame = wbapi.render(wb, views)
+    except ShaderCompileError:
+        state.render_error = "The shaders do not compile yet: see Diagnostics."
+        return True
+    except ShaderbenchError as exc:
+        state.render_error = str(exc)
+        return True
+    except Exception as exc:  # a bug must not take the unsaved editor buffers down with it
+        traceback.print_exc(file=sys.stderr)
+        state.render_error = f"render failed: {type(exc).__name__}: {exc}"
+        return True
+    state.render_error = None
+    state.frame = frame
+    state.frame_id += 1
+    perf = state.perf
+    perf.renders += 1
+    perf.last_render_ms = frame.render_s * 1000.0
+    perf.render_ms.append(perf.last_render_ms)
+    perf.passes = int(getattr(frame, "passes", 1) or 1)
+    perf.live_views = (wbapi.FINAL, *[v for v in views if v in frame.views])
+    if state.inspector.pixel is not None:
+        state.inspector.request = state.inspector.pixel  # re-inspect the new image
+    return True
+
+
+def _inspect(state: AppState) -> bool:
+    insp = state.inspector
+    if insp.request is None or state.wb is None or state.frame is None:
+        return False
+    x, y = insp.request
+    insp.request = None
+    insp.pixel = (x, y)
+    insp.final_value = wbapi.view_value(state.wb, wbapi.FINAL, state.frame, x, y)
+    insp.error = None
+    try:
+        rows = wbapi.inspect_pixel(state.wb, x, y)
+    except ShaderbenchError as exc:
+        insp.error = str(exc)
+        rows = None
+    except Exception as exc:
+        traceback.print_exc(file=sys.stderr)
+        insp.error = f"inspect failed: {type(exc).__name__}: {exc}"
+        rows = None
+    insp.rows = rows
+    if rows is not None and (insp.selected is None or insp.selected >= len(rows)):
+        insp.selected = None
+    return rows is not None
+
+
+def _upload(state: AppState) -> bool:
+    if state.textures is None or state.frame is None or state.wb is None:
+        return False
+    shown = {wbapi.FINAL} | {v for v in state.views.visible if v in state.frame.views}
+    key = (state.frame_id, state.views.overlays, tuple(sorted(shown)))
+    if key == state.displayed_key:
+        return False
+    state.displayed_key = key
+    for name in sorted(shown):
+        try:
+            image, info = wbapi.display_view(
+                state.wb, name, state.frame, overlays=state.views.overlays
+            )
+        except ShaderbenchError as exc:
+            state.message(f"view {name}: {exc}", "error")
+            continue
+        state.textures.upload(name, image)
+        state.views.info[name] = info
+    state.textures.drop(shown)
+    state.views.info = {n: i for n, i in state.views.info.items() if n in shown}
+    return True

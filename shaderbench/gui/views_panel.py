@@ -1,0 +1,117 @@
+"""The views grid: every view as a labelled thumbnail; click to enlarge, hover for values.
+
+Only the views drawn in a frame are rendered in the next one (``state.views.visible``):
+a hidden Views window, or one enlarged view, means the others are not instrumented.
+"""
+
+from __future__ import annotations
+
+from imgui_bundle import imgui
+
+from shaderbench.gui import wbapi
+from shaderbench.gui.mathutil import fit_size, format_value
+from shaderbench.gui.state import AppState
+from shaderbench.gui.viewport import draw_image_canvas, pixel_at
+
+__all__ = ["begin_views_frame", "draw_views", "end_views_frame"]
+
+
+def begin_views_frame(state: AppState) -> None:
+    """Start collecting the views drawn in this frame."""
+    state.views.drawing = set()
+
+
+def end_views_frame(state: AppState) -> None:
+    """The views drawn in this frame are the ones the next render instruments."""
+    state.views.visible = set(state.views.drawing)
+
+
+def _hover(state: AppState, name: str, rect: tuple[float, float, float, float]) -> None:
+    assert state.frame is not None and state.wb is not None
+    px = pixel_at(rect, state.frame.size, imgui.get_io().mouse_pos)
+    if px is None:
+        return
+    value = wbapi.view_value(state.wb, name, state.frame, *px)
+    shown = "not reached" if value is None else format_value(value)
+    imgui.set_tooltip(f"{name} at ({px[0]}, {px[1]})\n{shown}")
+    if imgui.is_mouse_clicked(imgui.MouseButton_.right) or (
+        state.views.enlarged == name and imgui.is_mouse_clicked(imgui.MouseButton_.left)
+    ):
+        state.inspector.view = name
+        state.inspector.request = px
+
+
+def _label(state: AppState, name: str) -> str:
+    info = state.views.info.get(name)
+    if info is None:
+        return f"{name}  (rendering...)"
+    return f"{name}  {info.label()}"
+
+
+def _draw_label(state: AppState, name: str, *, full: bool) -> None:
+    """The view's name and mapping; NaN/Inf/negative counts in red when there are any."""
+    imgui.text(_label(state, name) if full else name)
+    info = state.views.info.get(name)
+    problems = info.problems() if info is not None else ""
+    if info is not None and (info.nan or info.inf or (info.negative and info.mapping != "signed")):
+        imgui.same_line()
+        bad = info is not None and (info.nan or info.inf)
+        color = imgui.ImVec4(1.0, 0.4, 0.35, 1.0) if bad else imgui.ImVec4(0.6, 0.7, 1.0, 1.0)
+        imgui.text_colored(color, "(!)")
+        imgui.set_item_tooltip(problems)
+
+
+def _draw_enlarged(state: AppState, name: str) -> None:
+    if imgui.button("< All views"):
+        state.views.enlarged = None
+    imgui.same_line()
+    _draw_label(state, name, full=True)
+    state.views.drawing.add(name)
+    avail = imgui.get_content_region_avail()
+    assert state.frame is not None
+    size = fit_size(state.frame.size, (avail.x, avail.y))
+    shown = draw_image_canvas(state, name, f"##view_big:{name}", size)
+    if shown is not None and imgui.is_item_hovered():
+        _hover(state, name, shown[0])
+
+
+def draw_views(state: AppState) -> None:
+    """The Views window."""
+    wb = state.wb
+    if wb is None or state.frame is None:
+        imgui.text_disabled("No image yet.")
+        return
+    state.views.names = wbapi.view_names(wb)
+    _, state.views.overlays = imgui.checkbox("NaN/Inf/negative overlays", state.views.overlays)
+    imgui.set_item_tooltip("NaN red, Inf green, negative blue (RenderDoc's convention)")
+    imgui.same_line()
+    imgui.set_next_item_width(imgui.get_font_size() * 7)
+    _, state.views.thumb_size = imgui.slider_float(
+        "size##thumbs", state.views.thumb_size, 64.0, 512.0, "%.0f px"
+    )
+    if len(state.views.names) == 1:
+        imgui.text_disabled("No views: main() has no local to show (see Diagnostics).")
+    names = state.views.names
+    if state.views.enlarged is not None and state.views.enlarged in names:
+        _draw_enlarged(state, state.views.enlarged)
+        return
+    state.views.enlarged = None
+    avail_w = imgui.get_content_region_avail().x
+    spacing = imgui.get_style().item_spacing.x
+    thumb = min(state.views.thumb_size, max(48.0, avail_w))
+    columns = max(1, int((avail_w + spacing) // (thumb + spacing)))
+    size = fit_size(state.frame.size, (thumb, thumb))
+    for i, name in enumerate(names):
+        if i % columns:
+            imgui.same_line()
+        imgui.begin_group()
+        state.views.drawing.add(name)
+        _draw_label(state, name, full=thumb >= 120)
+        shown = draw_image_canvas(state, name, f"##view:{name}", size)
+        if shown is not None:
+            rect, clicked = shown
+            if imgui.is_item_hovered():
+                _hover(state, name, rect)
+            if clicked and imgui.is_mouse_released(imgui.MouseButton_.left):
+                state.views.enlarged = name
+        imgui.end_group()
