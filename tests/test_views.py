@@ -239,3 +239,18 @@ def test_cli_inspect_json_matches_text(phong_project, capsys):
 
 def test_render_needs_some_output(phong_project, capsys):
     assert main(["render", str(phong_project)]) == 2
+
+
+def test_not_reached_without_depth_test(tmp_path, gl_context, phong_project):
+    """With the depth test off the views are cleared to the marker instead."""
+    proj = tmp_path / "phong"
+    shutil.copytree(phong_project, proj)
+    with (proj / "shaderbench.toml").open("a") as f:
+        f.write("\n[render]\ndepth_test = false\n")
+    wb = Workbench(proj, ctx=gl_context, size=(32, 32))
+    frame = wb.render(views=["N", "diffuse"])
+    for name in ("N", "diffuse"):
+        mask = not_reached_mask(frame.views[name])
+        assert mask[0, 0] and not mask[16, 16]
+    assert wb.inspect(0, 0)[0].value is None and wb.inspect(16, 16)[0].value is not None
+    wb.close()

@@ -309,12 +309,16 @@ class Renderer:
                 tex.use(location=unit)
                 program.program[name].value = unit
         ctx.viewport = (0, 0, *size)
-        if tgt.first is not None:
-            # Views start as "not reached" where no fragment lands (background, discard).
+        views = tgt.first is not None
+        # Views must read "not reached" where no fragment lands (background, discard). With
+        # the depth test on, the depth buffer tells where nothing landed (it keeps its clear
+        # value 1.0, which a LESS test never lets a fragment write), so the view targets
+        # need no clear: that saves a quarter of a views pass's bandwidth. Without it,
+        # the views are cleared to the marker.
+        mask_by_depth = views and options.depth_test
+        if views and not mask_by_depth:
             tgt.fbo.clear(*(_NOT_REACHED,) * 4, depth=1.0)
-            tgt.first.clear(*options.clear_color, depth=1.0)
-        else:
-            tgt.fbo.clear(*options.clear_color, depth=1.0)
+        (tgt.first or tgt.fbo).clear(*options.clear_color, depth=1.0)
         tgt.fbo.use()
         flags = moderngl.DEPTH_TEST if options.depth_test else moderngl.NOTHING
         if options.cull != "none":
@@ -329,17 +333,25 @@ class Renderer:
             ctx.copy_framebuffer(tgt.resolve, tgt.fbo)
         if not read:
             return []
+        fbo = tgt.resolve or tgt.fbo
         if pixel is not None:
             x, y = pixel  # top-left origin, like every image this module returns
-            fbo = tgt.resolve or tgt.fbo
-            reads = []
+            viewport = (x, size[1] - 1 - y, 1, 1)
+            images = []
             for k, c in enumerate(comps):
-                texel = fbo.read(
-                    viewport=(x, size[1] - 1 - y, 1, 1), components=c, attachment=k, dtype="f4"
-                )
-                reads.append(_widen(np.frombuffer(texel, dtype=np.float32).reshape(1, 1, c)))
-            return reads
-        return [_read_rgba32f(t) for t in tgt.textures]
+                texel = fbo.read(viewport=viewport, components=c, attachment=k, dtype="f4")
+                images.append(_widen(np.frombuffer(texel, dtype=np.float32).reshape(1, 1, c)))
+        else:
+            viewport = None
+            images = [_read_rgba32f(t) for t in tgt.textures]
+        if mask_by_depth:
+            raw = fbo.read(viewport=viewport, components=1, attachment=-1, dtype="f4")
+            w, h = (1, 1) if pixel is not None else size
+            empty = (np.frombuffer(raw, dtype=np.float32).reshape(h, w) == 1.0)[::-1]
+            if empty.any():
+                for img in images[1:]:
+                    img[empty] = _NOT_REACHED
+        return images
 
     def timed(self, fn, *args, **kwargs):  # type: ignore[no-untyped-def]
         """Run ``fn`` and ``ctx.finish()``; return (result, seconds). Wall clock: llvmpipe's
