@@ -93,7 +93,7 @@ def test_gpu_matches_float64_reference(tmp_path, gl_context, phong_project):
     assert mask.sum() > 8000
     ref = phong(frame.views["n_in"][..., :3], frame.views["p_in"][..., :3],
                 wb.camera.position, wb.uniform_values())
-    expected = np.clip(ref.color, 0, 1)
+    expected = np.clip(ref["color"], 0, 1)
     assert_images_close(np.clip(frame.final[..., :3], 0, 1), expected, atol=1 / 255, mask=mask,
                         name="phong_vs_reference")
     # and as 8-bit output: at most one step per channel

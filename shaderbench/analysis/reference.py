@@ -9,12 +9,11 @@ Arrays: ``normals``, ``positions``: (..., 3); uniforms as in ``shaderbench.toml`
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["PhongTerms", "normalize", "phong", "reflect"]
+__all__ = ["REFERENCES", "Model", "normalize", "phong", "reference_model", "reflect"]
 
 
 def normalize(v: np.ndarray) -> np.ndarray:
@@ -30,27 +29,14 @@ def reflect(incident: np.ndarray, normal: np.ndarray) -> np.ndarray:
     return incident - 2.0 * d * normal
 
 
-@dataclass(frozen=True)
-class PhongTerms:
-    """Every intermediate term of the seed's per-fragment Phong, (..., k) float64."""
-
-    N: np.ndarray
-    L: np.ndarray
-    V: np.ndarray
-    R: np.ndarray
-    diffuse: np.ndarray
-    specular: np.ndarray
-    color: np.ndarray
-
-
 def phong(
     normals: np.ndarray,
     positions: np.ndarray,
     camera_pos: Sequence[float],
     uniforms: Mapping[str, object],
     diffuse_color: np.ndarray | None = None,
-) -> PhongTerms:
-    """The Phong equation of DESIGN.md, term by term.
+) -> dict[str, np.ndarray]:
+    """The Phong equation of DESIGN.md, term by term: N, L, V, R, diffuse, specular, color.
 
     ``normals`` need not be unit (they are re-normalized, as the shader does);
     ``diffuse_color`` (..., 3) overrides ``u_diffuse_color`` (a sampled texture).
@@ -71,4 +57,29 @@ def phong(
         + u["u_kd"] * cd * cl * diffuse[..., None]
         + u["u_ks"] * cl * specular[..., None]
     )
-    return PhongTerms(N, L, V, R, diffuse, specular, color)
+    return {
+        "N": N,
+        "L": L,
+        "V": V,
+        "R": R,
+        "diffuse": diffuse,
+        "specular": specular,
+        "color": color,
+    }
+
+
+#: A float64 shading model: ``(normals, positions, camera_pos, uniforms, diffuse_color=None)
+#: -> {term name: (..., k) float64}``, always with a ``"color"`` term (the RGB output).
+Model = Callable[..., dict[str, np.ndarray]]
+
+#: Models by the name a manifest's ``reference = "..."`` gives.
+REFERENCES: dict[str, Model] = {"phong": phong}
+
+
+def reference_model(name: str) -> Model:
+    """The registered model ``name``; ValueError naming the known ones otherwise."""
+    try:
+        return REFERENCES[name]
+    except KeyError:
+        known = ", ".join(sorted(REFERENCES))
+        raise ValueError(f"unknown reference model {name!r}; known: {known}") from None

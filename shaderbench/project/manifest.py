@@ -273,7 +273,9 @@ class ExportSpec:
 class Manifest:
     """A loaded, validated ``shaderbench.toml``. Every path is absolute.
 
-    ``camera`` None means "frame the mesh automatically"; ``views`` empty means the default
+    ``reference`` names the float64 model in ``shaderbench.analysis`` that ``bench`` and the
+    tests compare the GPU against (None: no analytic reference). ``camera`` None means
+    "frame the mesh automatically"; ``views`` empty means the default
     views (every local of the fragment shader's ``main()`` plus ``final``). ``defines``
     values are GLSL text. ``bench`` and ``stress`` are the raw tables, checked by their
     features.
@@ -283,6 +285,7 @@ class Manifest:
     root: Path
     name: str
     shaders: Shaders
+    reference: str | None = None
     mesh: MeshSpec = field(default_factory=MeshSpec)
     camera: Camera | None = None
     model: ModelTransform = field(default_factory=ModelTransform)
@@ -789,6 +792,13 @@ def _parse_name(v: Any, k: str, root: Path) -> str:
     return _expect_str(v, k, "a project name")
 
 
+def _parse_reference(v: Any, k: str, root: Path) -> str:
+    name = _expect_str(v, k, 'the name of a float64 reference model, e.g. reference = "phong"')
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+        raise _BadValueError(k, f"expected a model name like \"phong\", found {_show(name)}")
+    return name
+
+
 def _parse_shaders(v: Any, k: str, root: Path) -> Shaders:
     return Shaders(**_read_fields(_expect_table(v, k), k, _SHADER_FIELDS, root))
 
@@ -1008,6 +1018,7 @@ def _raw_table(v: Any, k: str, root: Path) -> dict[str, Any]:
 #: the name of the :class:`Manifest` field it fills. bench/stress stay raw tables here.
 _TOP_LEVEL: dict[str, _Check] = {
     "name": _parse_name,
+    "reference": _parse_reference,
     "shaders": _parse_shaders,
     "mesh": _parse_mesh,
     "camera": _parse_camera,
