@@ -5,13 +5,12 @@ from __future__ import annotations
 
 import json
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
+from imagecheck import assert_images_close, assert_reasonable_image
 from PIL import Image
 
-from imagecheck import assert_images_close, assert_reasonable_image
 from shaderbench.analysis.reference import phong, reflect
 from shaderbench.cli import main
 from shaderbench.display import map_view, not_reached_mask
