@@ -85,12 +85,19 @@ def _open(args: argparse.Namespace) -> Workbench:
     from shaderbench.workbench import Workbench
 
     overrides = dict(getattr(args, "set", None) or [])
-    return Workbench(
+    wb = Workbench(
         args.project,
         mesh=getattr(args, "mesh", None),
         size=getattr(args, "size", None),
         uniforms=overrides,
     )
+    _OPENED.append(wb)
+    return wb
+
+
+#: Workbenches opened by the running command; main() closes them (and their GL contexts)
+#: when it returns, so that calling main() in-process leaves nothing behind.
+_OPENED: list[Workbench] = []
 
 
 def _write_png(path: Path, rgba8: Any) -> None:
@@ -497,6 +504,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 1
+    finally:
+        while _OPENED:
+            _OPENED.pop().close()
 
 
 if __name__ == "__main__":

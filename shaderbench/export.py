@@ -345,12 +345,6 @@ class ExportBundle:
     sources: dict[Path, str] = field(default_factory=dict)  # every source file read -> text
     spec: dict[str, Any] = field(default_factory=dict)  # the content of <name>.uniforms.json
 
-    def file(self, name: str) -> ExportFile:
-        for f in self.files:
-            if f.name == name:
-                return f
-        raise KeyError(name)
-
 
 def _preprocess_stages(m: Manifest, defines: Mapping[str, str]) -> dict[str, Processed]:
     out: dict[str, Processed] = {}

@@ -8,11 +8,12 @@ Workbench; the file watcher only queues paths, which :meth:`Workbench.poll` appl
 from __future__ import annotations
 
 import difflib
+import functools
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
@@ -193,6 +194,25 @@ def parse_value(text: str) -> float | int | bool | tuple[float, ...]:
     raise ValueError(f"cannot read {text!r} as a number, a bool or a vector like 1,0.5,0")
 
 
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _gl_current(method: _F) -> _F:
+    """Make the Workbench's context current before ``method`` runs GL calls.
+
+    moderngl sends every call to whichever context is current; a process may hold several
+    (the CLI run in-process beside a test's context, a GUI with a helper context).
+    """
+
+    @functools.wraps(method)
+    def wrapper(self: Workbench, *args: Any, **kwargs: Any) -> Any:
+        if self._ctx is not None:
+            self._ctx.mglo.__enter__()
+        return method(self, *args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
+
+
 class Workbench:
     """One open project: manifest, compiled program (last good kept), mesh, textures, camera.
 
@@ -213,6 +233,7 @@ class Workbench:
         self.manifest: Manifest = load_manifest(Path(project))
         self.root = self.manifest.root
         self._ctx = ctx
+        self._owns_ctx = False
         self._renderer: Renderer | None = None
         self._cache: ProgramCache | None = None
         self.mesh_override = mesh
@@ -240,6 +261,7 @@ class Workbench:
             from shaderbench.render.context import create_context
 
             self._ctx = create_context()
+            self._owns_ctx = True
         return self._ctx
 
     @property
@@ -255,8 +277,12 @@ class Workbench:
         if self._cache is None:
             from shaderbench.render.program import ProgramCache
 
-            self._cache = ProgramCache(self.ctx)
+            self._cache = ProgramCache(self.ctx, on_evict=self._forget_program)
         return self._cache
+
+    def _forget_program(self, program: CompiledProgram) -> None:
+        if self._gpu_mesh is not None:
+            self._gpu_mesh.forget(program.program)
 
     # -- settings ------------------------------------------------------------------------
     @property
@@ -307,6 +333,7 @@ class Workbench:
                 raise ProjectError(f"{path}: cannot read {stage} shader: {exc}") from None
         return out
 
+    @_gl_current
     def compile(self) -> bool:
         """Preprocess and compile; keep the last good program on failure. True on success."""
         try:
@@ -470,6 +497,7 @@ class Workbench:
         self.generation += 1
 
     # -- render --------------------------------------------------------------------------
+    @_gl_current
     def render(
         self,
         *,
@@ -687,6 +715,7 @@ class Workbench:
         program = self.cache.get(stages)
         return program, [(o.probe, o.location, o.glsl_type) for o in inst.outputs]
 
+    @_gl_current
     def inspect(self, x: int, y: int) -> list[InspectRow]:
         """Every instrumented statement's value at pixel (x, y) from the top-left, in source
         order, then the final output: a step-through of one pixel."""
@@ -766,6 +795,7 @@ class Workbench:
         return out
 
     # -- reload --------------------------------------------------------------------------
+    @_gl_current
     def reload(self, paths: Iterable[Path] | None = None) -> ReloadReport:
         """Apply file changes: only what each change affects is redone.
 
@@ -828,7 +858,6 @@ class Workbench:
 
     def _drop_mesh(self) -> None:
         if self._gpu_mesh is not None:
-            self.renderer.forget(gpu=self._gpu_mesh)
             self._gpu_mesh.release()
         self._gpu_mesh = None
         self.mesh = None
@@ -838,6 +867,7 @@ class Workbench:
             tex.release()
         self._textures.clear()
 
+    @_gl_current
     def set_mesh(self, mesh: str | Path | None) -> None:
         """Switch to a primitive name or a mesh file (None: the manifest's mesh)."""
         self.mesh_override = mesh
@@ -848,10 +878,24 @@ class Workbench:
     def all_diagnostics(self) -> list[Diagnostic]:
         return [*self.diagnostics, *self.warnings]
 
+    @_gl_current
     def close(self) -> None:
+        """Release every GPU object, and the context when this Workbench made it."""
         self._drop_mesh()
         self._drop_textures()
         if self._renderer is not None:
             self._renderer.release()
+            self._renderer = None
         if self._cache is not None:
             self._cache.release()
+            self._cache = None
+        self.program = None
+        if self._owns_ctx and self._ctx is not None:
+            self._ctx.release()
+            self._ctx = None
+
+    def __enter__(self) -> Workbench:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

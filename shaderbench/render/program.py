@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import moderngl
@@ -119,9 +120,15 @@ class ProgramCache:
     ``capacity`` most recently used programs.
     """
 
-    def __init__(self, ctx: moderngl.Context, capacity: int = 32):
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        capacity: int = 32,
+        on_evict: Callable[[CompiledProgram], None] | None = None,
+    ):
         self.ctx = ctx
         self.capacity = capacity
+        self.on_evict = on_evict  # called before an evicted program is released
         self._items: OrderedDict[str, CompiledProgram | ShaderCompileError] = OrderedDict()
         self._pinned: set[str] = set()
         self.compiles = 0
@@ -161,6 +168,8 @@ class ProgramCache:
                 continue
             old = self._items.pop(old_key)
             if isinstance(old, CompiledProgram):
+                if self.on_evict is not None:
+                    self.on_evict(old)
                 old.release()
 
     def release(self) -> None:

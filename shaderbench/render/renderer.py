@@ -84,8 +84,20 @@ class GpuMesh:
     mesh: Mesh
     index_buffer: moderngl.Buffer
     buffers: dict[str, moderngl.Buffer] = field(default_factory=dict)
+    #: id(program) -> (program, VAO); the program is held so its id cannot be reused
+    vaos: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = field(default_factory=dict)
+
+    def forget(self, program: moderngl.Program) -> None:
+        """Release the VAO made for ``program`` (when the program goes)."""
+        held = self.vaos.get(id(program))
+        if held is not None and held[0] is program:
+            del self.vaos[id(program)]
+            held[1].release()
 
     def release(self) -> None:
+        for _, vao in self.vaos.values():
+            vao.release()
+        self.vaos.clear()
         self.index_buffer.release()
         for b in self.buffers.values():
             b.release()
@@ -142,7 +154,6 @@ class Renderer:
         self.ctx = ctx
         self.max_draw_buffers = int(ctx.info.get("GL_MAX_DRAW_BUFFERS", 8))
         self._targets: dict[tuple[tuple[int, int], tuple[int, ...], int], _Target] = {}
-        self._vaos: dict[tuple[int, int, tuple[str, ...]], moderngl.VertexArray] = {}
         self._unbound: moderngl.Framebuffer | None = None
         self.uploads = 0  # vertex-attribute uploads, for the "skip what is not needed" bench
 
@@ -164,31 +175,22 @@ class Renderer:
         return buf
 
     def vertex_array(self, program: CompiledProgram, gpu: GpuMesh) -> moderngl.VertexArray:
-        """A VAO binding exactly the attributes ``program`` reads."""
-        names = tuple(sorted(program.attributes))
-        key = (id(program.program), id(gpu), names)
-        vao = self._vaos.get(key)
-        if vao is None:
-            content = []
-            for name in names:
-                if name not in ATTRIBUTES:
-                    raise ValueError(
-                        f"the vertex shader reads attribute {name!r}, which no mesh provides "
-                        f"(known: {', '.join(ATTRIBUTES)})"
-                    )
-                comps = program.attributes[name]
-                content.append((self._attribute_buffer(gpu, name), f"{comps}f", name))
-            vao = self.ctx.vertex_array(program.program, content, gpu.index_buffer, 4)
-            self._vaos[key] = vao
+        """A VAO binding exactly the attributes ``program`` reads (kept on ``gpu``)."""
+        held = gpu.vaos.get(id(program.program))
+        if held is not None and held[0] is program.program:
+            return held[1]
+        content = []
+        for name in sorted(program.attributes):
+            if name not in ATTRIBUTES:
+                raise ValueError(
+                    f"the vertex shader reads attribute {name!r}, which no mesh provides "
+                    f"(known: {', '.join(ATTRIBUTES)})"
+                )
+            comps = program.attributes[name]
+            content.append((self._attribute_buffer(gpu, name), f"{comps}f", name))
+        vao = self.ctx.vertex_array(program.program, content, gpu.index_buffer, 4)
+        gpu.vaos[id(program.program)] = (program.program, vao)
         return vao
-
-    def forget(self, *, program: CompiledProgram | None = None, gpu: GpuMesh | None = None) -> None:
-        """Release the vertex arrays that use ``program`` or ``gpu``."""
-        for key in list(self._vaos):
-            if (program is not None and key[0] == id(program.program)) or (
-                gpu is not None and key[1] == id(gpu)
-            ):
-                self._vaos.pop(key).release()
 
     # -- textures ------------------------------------------------------------------------
     def make_texture(self, pixels: np.ndarray, options: TextureOptions) -> moderngl.Texture:
@@ -276,7 +278,7 @@ class Renderer:
         try:
             return self._draw(program, gpu, uniforms, textures, size, outputs, options, pixel, read)
         finally:
-            if previous is not None:
+            if previous is not None and not isinstance(previous.mglo, moderngl.InvalidObject):
                 previous.use()
             else:  # standalone: bind no target, so releasing ours never leaves a dead binding
                 if self._unbound is None:
@@ -362,9 +364,6 @@ class Renderer:
         return result, time.perf_counter() - t0
 
     def release(self) -> None:
-        for vao in self._vaos.values():
-            vao.release()
-        self._vaos.clear()
         for tgt in self._targets.values():
             tgt.release()
         self._targets.clear()
