@@ -160,12 +160,7 @@ def cmd_render(args: argparse.Namespace) -> int:
             _write_png(args.output, frame.rgba8)
         wrote.append(str(args.output))
     if args.out_dir is not None:
-        args.out_dir.mkdir(parents=True, exist_ok=True)
-        for name in dict.fromkeys(["final", *names]):
-            path = args.out_dir / f"{name.replace('#', '_')}.png"
-            pixels = frame.rgba8 if name == "final" else wb.display_view(name, frame).pixels
-            _write_png(path, pixels)
-            wrote.append(str(path))
+        wrote.extend(_write_view_pngs(wb, frame, names, args.out_dir))
     if args.raw is not None:
         import numpy as np
 
@@ -182,6 +177,68 @@ def cmd_render(args: argparse.Namespace) -> int:
         file=sys.stderr,
     )
     return 1 if any(d.is_error for d in wb.all_diagnostics()) else 0
+
+
+def _write_view_pngs(wb: Workbench, frame: Any, names: Sequence[str], out_dir: Path) -> list[str]:
+    """``final.png`` and one PNG per view (display-mapped) into ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    wrote = []
+    for name in dict.fromkeys(["final", *names]):
+        path = out_dir / f"{name.replace('#', '_')}.png"
+        pixels = frame.rgba8 if name == "final" else wb.display_view(name, frame).pixels
+        _write_png(path, pixels)
+        wrote.append(str(path))
+    return wrote
+
+
+def cmd_watch(args: argparse.Namespace) -> int:
+    import time
+
+    wb = _open(args)
+    root = Path.cwd()
+    names: list[str] = []
+
+    def status(what: str) -> None:
+        print(f"{time.strftime('%H:%M:%S')} {what}", file=sys.stderr, flush=True)
+
+    def render_and_write() -> None:
+        frame = wb.render(views=names)
+        _write_view_pngs(wb, frame, names, args.output)
+        w, h = frame.size
+        status(f"rendered {w}x{h} in {frame.render_s * 1000:.1f} ms -> {args.output}")
+
+    if wb.compile():
+        names = _view_list(wb, args.views)
+        render_and_write()
+    else:
+        _print_diagnostics(wb.diagnostics, root)
+        status("waiting for a good save")
+    wb.watch()
+    status(f"watching {len(wb.watched_files)} files (Ctrl-C to stop)")
+    renders = 0
+    shown = wb.generation
+    try:
+        while args.count is None or renders < args.count:
+            report = wb.poll(timeout=0.25)
+            if report is None:
+                continue
+            changed = ", ".join(sorted(_relative(p, root) for p in report.changed))
+            if report.errors:
+                _print_diagnostics(report.errors, root)
+                status(f"{changed}: errors; the last good image stays")
+                continue
+            _print_diagnostics([d for d in wb.all_diagnostics() if not d.is_error], root)
+            if wb.program is None or wb.generation == shown:
+                status(f"{changed}: nothing to redo")
+                continue
+            if args.views and not names:
+                names = _view_list(wb, args.views)
+            render_and_write()
+            shown = wb.generation
+            renders += 1
+    except KeyboardInterrupt:
+        status("stopped")
+    return 0
 
 
 def _format_value(value: Any) -> str:
@@ -321,6 +378,42 @@ def cmd_map_log(args: argparse.Namespace) -> int:
     return 1 if any(d.is_error for d in diagnostics) else 0
 
 
+def _project_name_arg(text: str) -> str:
+    from shaderbench.templates import check_project_name
+
+    try:
+        return check_project_name(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def cmd_new(args: argparse.Namespace) -> int:
+    from shaderbench.templates import new_project
+
+    made = new_project(args.name, args.template, parent=args.dir, mesh=args.mesh)
+    print(
+        f"created {made.path} from the {made.template} template "
+        f"({', '.join(f.name for f in made.files)})",
+        file=sys.stderr,
+    )
+    print(f"next: shaderbench open {made.path}", file=sys.stderr)
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from shaderbench.compare import compare_projects, comparison_sheet
+
+    results = compare_projects(args.projects, size=args.size, mesh=args.mesh)
+    _write_png(args.output, comparison_sheet(results))
+    first = results[0]
+    for r in results[1:]:
+        shared = ", ".join(("camera", "mesh", *r.shared))
+        print(f"{r.name}: {shared} from {first.name}", file=sys.stderr)
+    h, w = first.rgba8.shape[:2]
+    print(f"wrote {args.output} ({len(results)} projects, {w}x{h} each)", file=sys.stderr)
+    return 0
+
+
 # -- parser ---------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
@@ -397,6 +490,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     scene_args(p)
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser(
+        "watch",
+        help="headless hot reload: re-render on every save",
+        description="Watch the project's files (shaders, includes, manifest, "
+        "mesh, textures) and re-render on every save; diagnostics "
+        "are printed as they come, the last good image stays.",
+    )
+    project_arg(p)
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="folder for final.png and one PNG per view",
+    )
+    p.add_argument("--views", metavar="N,L,...|all", help="views to write too")
+    p.add_argument(
+        "--count", type=int, metavar="N", help="stop after N re-renders (default: run until Ctrl-C)"
+    )
+    scene_args(p)
+    p.set_defaults(func=cmd_watch)
 
     p = sub.add_parser(
         "inspect",

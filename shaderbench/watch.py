@@ -149,8 +149,10 @@ class ProjectWatcher:
         for path in watcher.poll():   # each frame; non-blocking
             reload(path)              # read with read_text_retry(path)
 
-    ``debounce_s`` is the quiet time that ends a burst of events: changes are reported
-    ``debounce_s`` after the last event on any watched file (but no later than
+    A save known to be complete (a write whose file was closed, an atomic rename onto the
+    target) is reported at once: a lone save is not delayed. Otherwise ``debounce_s`` is
+    the quiet time that ends a burst of events: changes are reported ``debounce_s`` after
+    the last event on any watched file (but no later than
     ``max(0.5, 25 * debounce_s)`` after the first, so a file that is written continuously
     is still reported). ``on_change`` is called on watchdog's observer thread after every
     accepted event; it must only do thread-safe things (set an event, post to a GUI
@@ -181,6 +183,7 @@ class ProjectWatcher:
         self._cond = threading.Condition()
         # Guarded by _cond (shared with the observer thread):
         self._pending: set[Path] = set()
+        self._unsettled: set[Path] = set()  # pending files whose save may not be complete
         self._first_event: float | None = None
         self._last_event: float | None = None
         self._rescan = False
@@ -328,11 +331,14 @@ class ProjectWatcher:
     def _ready_at_locked(self) -> float | None:
         if not self._pending or self._first_event is None or self._last_event is None:
             return None
+        if not self._unsettled:  # every pending save is complete: no need to wait
+            return self._last_event
         return min(self._last_event + self.debounce_s, self._first_event + self.max_delay_s)
 
     def _take_locked(self) -> set[Path]:
         changed = self._pending
         self._pending = set()
+        self._unsettled = set()
         self._first_event = self._last_event = None
         return changed
 
@@ -492,8 +498,19 @@ class ProjectWatcher:
         for path in (src, dest):
             if path is not None:
                 changed |= plan.aliases.get(path, frozenset())
-        if changed:
-            self._post(changed)
+        if not changed:
+            return
+        # A save that is known to be complete (a write closed, or a file renamed onto the
+        # target: an atomic save) is reported at once; anything else (a modification still
+        # open, a delete or rename away that a new file may follow) waits for its burst to
+        # settle.
+        if kind == EVENT_TYPE_CLOSED:
+            self._post(changed, complete=changed)
+        elif kind == EVENT_TYPE_MOVED and dest is not None:
+            done = plan.aliases.get(dest, frozenset())
+            self._post(changed, complete=done, open_=changed - done)
+        else:
+            self._post(changed, open_=changed)
 
     def _on_dir_event(self, plan: _Plan, kind: str, src: Path | None, dest: Path | None) -> None:
         # A folder on the way to watched files vanished or was replaced: report its files
@@ -517,7 +534,13 @@ class ProjectWatcher:
             self._post(changed, rescan=True, dead_roots=roots)
 
     def _post(
-        self, changed: Iterable[Path], *, rescan: bool = False, dead_roots: Iterable[Path] = ()
+        self,
+        changed: Iterable[Path],
+        *,
+        rescan: bool = False,
+        dead_roots: Iterable[Path] = (),
+        complete: Iterable[Path] = (),
+        open_: Iterable[Path] | None = None,
     ) -> None:
         changed = set(changed)
         now = time.monotonic()
@@ -527,6 +550,8 @@ class ProjectWatcher:
                 if self._first_event is None:
                     self._first_event = now
                 self._last_event = now
+                self._unsettled -= set(complete)
+                self._unsettled |= changed if open_ is None else set(open_)
             self._rescan = self._rescan or rescan
             self._dead_roots.update(dead_roots)
             self._cond.notify_all()

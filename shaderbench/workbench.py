@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import functools
 import math
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -37,6 +38,7 @@ if TYPE_CHECKING:
     from shaderbench.glsl.instrument import Probe, ShaderInfo
     from shaderbench.render.program import CompiledProgram, ProgramCache
     from shaderbench.render.renderer import Frame, GpuMesh, Renderer
+    from shaderbench.watch import ProjectWatcher
 
 __all__ = [
     "FINAL",
@@ -213,6 +215,20 @@ def _gl_current(method: _F) -> _F:
     return wrapper  # type: ignore[return-value]
 
 
+def _load_manifest_retrying(path: Path, attempts: int = 5, delay: float = 0.01) -> Manifest:
+    """load_manifest, retried while the file is missing or empty: an editor's atomic save
+    (rename over the target) or truncate-then-write can be caught in the middle."""
+    for attempt in range(attempts):
+        try:
+            return load_manifest(path)
+        except ProjectError as exc:
+            missing = not path.exists() or path.stat().st_size == 0
+            if not missing or attempt == attempts - 1:
+                raise exc from None
+            time.sleep(delay)
+    raise AssertionError("unreachable")
+
+
 class Workbench:
     """One open project: manifest, compiled program (last good kept), mesh, textures, camera.
 
@@ -234,6 +250,7 @@ class Workbench:
         self.root = self.manifest.root
         self._ctx = ctx
         self._owns_ctx = False
+        self._watcher: ProjectWatcher | None = None
         self._renderer: Renderer | None = None
         self._cache: ProgramCache | None = None
         self.mesh_override = mesh
@@ -316,10 +333,14 @@ class Workbench:
         return self.manifest.mesh.file
 
     # -- compile -------------------------------------------------------------------------
-    def preprocess(self) -> dict[str, Processed]:
-        """Both stages as the driver will see them (pure text work, no GL)."""
+    def preprocess(self, read: Callable[[Path], str] | None = None) -> dict[str, Processed]:
+        """Both stages as the driver will see them (pure text work, no GL).
+
+        ``read`` reads a source file (default: the file as it is on disk).
+        """
         m = self.manifest
         out = {}
+        extra = {} if read is None else {"read": read}
         for stage, path in (("vertex", m.shaders.vertex), ("fragment", m.shaders.fragment)):
             try:
                 out[stage] = preprocess(
@@ -328,16 +349,21 @@ class Workbench:
                     include_paths=m.include_paths,
                     defines=m.defines,
                     stage=stage,
+                    **extra,
                 )
             except (OSError, UnicodeDecodeError) as exc:
                 raise ProjectError(f"{path}: cannot read {stage} shader: {exc}") from None
         return out
 
     @_gl_current
-    def compile(self) -> bool:
-        """Preprocess and compile; keep the last good program on failure. True on success."""
+    def compile(self, read: Callable[[Path], str] | None = None) -> bool:
+        """Preprocess and compile; keep the last good program on failure. True on success.
+
+        ``read`` reads source files (the GUI passes its editor buffers; a reload after a file
+        event passes a reader that retries a file caught mid-save).
+        """
         try:
-            stages = self.preprocess()
+            stages = self.preprocess(read)
         except ProjectError as exc:
             self.diagnostics = [Diagnostic("error", str(exc))]
             return False
@@ -807,9 +833,14 @@ class Workbench:
         report.changed = changed or set()
         everything = changed is None
         manifest_path = self.manifest.path.resolve()
+        read = None
+        if changed is not None:
+            from shaderbench.watch import read_text_retry
+
+            read = read_text_retry
         if everything or manifest_path in changed:  # type: ignore[operator]
             try:
-                new = load_manifest(manifest_path)
+                new = _load_manifest_retrying(manifest_path)
             except ProjectError as exc:
                 d = Diagnostic("error", str(exc), manifest_path, stage="manifest")
                 report.errors.append(d)
@@ -826,7 +857,7 @@ class Workbench:
                 report.textures.update(new.textures)
             stage_inputs = lambda m: (m.shaders, m.include_paths, m.defines)  # noqa: E731
             if everything or stage_inputs(old) != stage_inputs(new):
-                report.compiled = self.compile()
+                report.compiled = self.compile(read)
         if changed is not None:
             stages = [*self.stages.values(), *self.attempted.values()]
             shader_files = {f.resolve() for p in stages for f in p.files}
@@ -835,7 +866,7 @@ class Workbench:
                 self.manifest.shaders.fragment.resolve(),
             }
             if changed & shader_files and not report.compiled:
-                ok = self.compile()
+                ok = self.compile(read)
                 report.compiled = ok
                 if not ok:
                     report.errors.extend(d for d in self.diagnostics if d.is_error)
@@ -855,6 +886,43 @@ class Workbench:
         elif not report.compiled:
             report.compiled = self.compile()
         return report
+
+    # -- watching ------------------------------------------------------------------------
+    def watch(self, on_change: Callable[[], None] | None = None) -> None:
+        """Start watching every file the project depends on (see :meth:`poll`).
+
+        ``on_change`` is called from the watcher's thread on each event (the GUI uses it
+        to wake its idle loop); it must only do thread-safe things.
+        """
+        from shaderbench.watch import ProjectWatcher
+
+        if self._watcher is None:
+            self._watcher = ProjectWatcher(self.watched_files, on_change=on_change)
+            self._watcher.start()
+
+    def poll(self, timeout: float = 0.0) -> ReloadReport | None:
+        """Apply the file changes the watcher saw (on this, the GL thread).
+
+        Returns what the reload did, or None when nothing changed. With ``timeout`` > 0
+        it waits that long for a first change.
+        """
+        if self._watcher is None:
+            return None
+        changed = self._watcher.poll(timeout)
+        if not changed:
+            return None
+        report = self.reload(changed)
+        self._watcher.watch(self.watched_files)  # a new #include, texture or mesh file
+        return report
+
+    def pending_change_delay(self) -> float | None:
+        """Seconds until changes already seen can be polled (None: none pending)."""
+        return None if self._watcher is None else self._watcher.pending_delay()
+
+    def stop_watching(self) -> None:
+        if self._watcher is not None:
+            self._watcher.stop()
+            self._watcher = None
 
     def _drop_mesh(self) -> None:
         if self._gpu_mesh is not None:
@@ -881,6 +949,7 @@ class Workbench:
     @_gl_current
     def close(self) -> None:
         """Release every GPU object, and the context when this Workbench made it."""
+        self.stop_watching()
         self._drop_mesh()
         self._drop_textures()
         if self._renderer is not None:
