@@ -107,6 +107,12 @@ def _write_png(path: Path, rgba8: Any) -> None:
 
 
 # -- commands -------------------------------------------------------------------------------
+def cmd_open(args: argparse.Namespace) -> int:
+    from shaderbench.gui.app import run_gui
+
+    return run_gui(args.project, mesh=args.mesh, size=args.size, uniforms=dict(args.set or []))
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     wb = _open(args)
     diagnostics = wb.check()
@@ -454,6 +460,16 @@ def build_parser() -> argparse.ArgumentParser:
         )
 
     p = sub.add_parser(
+        "open",
+        help="the workbench GUI: editor, live views, uniforms, pixel inspector",
+        description="Open the workbench window on a project (default projects/phong_sphere). "
+        "Where no display can be opened, use `render` and `watch` instead.",
+    )
+    project_arg(p, optional=True)
+    scene_args(p)
+    p.set_defaults(func=cmd_open)
+
+    p = sub.add_parser(
         "check",
         help="compile the project's shaders and print diagnostics",
         description="Compile and link; print path:line:col: error: message. "
@@ -591,6 +607,54 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print diagnostics as JSON on stdout")
     p.set_defaults(func=cmd_map_log)
+
+    from shaderbench.templates import TEMPLATES
+
+    p = sub.add_parser(
+        "new",
+        help="create a project folder from a template",
+        description="Create the folder NAME (inside --dir) from a template: a copy of one "
+        "of the sample projects with its name set. An existing folder is never "
+        "overwritten (exit 1).",
+    )
+    p.add_argument("name", type=_project_name_arg, metavar="NAME", help="the new folder's name")
+    p.add_argument(
+        "--template",
+        choices=tuple(TEMPLATES),
+        default="phong",
+        help="the shading model to start from (default phong)",
+    )
+    p.add_argument(
+        "--mesh",
+        metavar="PRIMITIVE|FILE",
+        help="a built-in primitive, or a mesh file the manifest refers to by a relative "
+        "path (not copied); the camera then frames the mesh",
+    )
+    p.add_argument(
+        "--dir",
+        type=Path,
+        default=Path("."),
+        metavar="PARENT",
+        help="where to create NAME (default: the current folder)",
+    )
+    p.set_defaults(func=cmd_new)
+
+    p = sub.add_parser(
+        "compare",
+        help="render several projects on one scene into one labelled image",
+        description="Render each project with the FIRST project's mesh, camera, size, "
+        "background and light (u_light_* and u_ambient_color, where the others declare "
+        "them); their materials stay their own. Writes one labelled image.",
+    )
+    p.add_argument("projects", type=_project, nargs="+", metavar="PROJECT", help="project folders")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="FILE.png", help="the image")
+    p.add_argument("--size", type=_size, metavar="WxH", help="render size of each tile")
+    p.add_argument(
+        "--mesh",
+        metavar="PRIMITIVE|FILE",
+        help="render every project on this primitive or mesh file instead",
+    )
+    p.set_defaults(func=cmd_compare)
     return parser
 
 
