@@ -73,7 +73,14 @@ def phong(
 Model = Callable[..., dict[str, np.ndarray]]
 
 #: Models by the name a manifest's ``reference = "..."`` gives.
-REFERENCES: dict[str, Model] = {"phong": phong}
+from shaderbench.analysis.models import blinn_phong, cel, microfacet  # noqa: E402
+
+REFERENCES: dict[str, Model] = {
+    "phong": phong,
+    "blinn_phong": blinn_phong,
+    "cel": cel,
+    "microfacet": microfacet,
+}
 
 
 def reference_model(name: str) -> Model:

@@ -27,6 +27,8 @@ if TYPE_CHECKING:
 __all__ = ["NoDisplayError", "build_runner_params", "display_problem", "run_gui"]
 
 WINDOW_TITLE = "shaderbench"
+DIAGNOSTICS = "Diagnostics"
+INSPECTOR = "Inspector"
 UNSAVED_POPUP = "Unsaved edits"
 
 _HEADLESS_HINT = (
@@ -163,9 +165,12 @@ def _layout(state: AppState) -> hello_imgui.DockingParams:
         │ Editor       │ Viewport   │ Views    │
         │              │            │          │
         │              ├────────────┴──────────┤
-        ├──────────────┤ Uniforms │ Inspector  │
-        │ Diagnostics  │ Performance           │
+        ├──────────────┤ Uniforms | Performance│
+        │ Diagnostics | Inspector │            │
         └──────────────┴───────────────────────┘
+
+    The diagnostics and the inspector share the space under the editor (both point at its
+    lines); each comes to the front when it has something new (an error, a picked pixel).
     """
     from imgui_bundle import hello_imgui, imgui
 
@@ -184,10 +189,9 @@ def _layout(state: AppState) -> hello_imgui.DockingParams:
 
     splits = [
         split("MainDockSpace", "EditorSpace", imgui.Dir.left, 0.40),
-        split("EditorSpace", "DiagnosticsSpace", imgui.Dir.down, 0.24),
-        split("MainDockSpace", "PanelSpace", imgui.Dir.down, 0.42),
-        split("MainDockSpace", "ViewsSpace", imgui.Dir.right, 0.42),
-        split("PanelSpace", "InspectorSpace", imgui.Dir.right, 0.45),
+        split("EditorSpace", "BelowEditorSpace", imgui.Dir.down, 0.30),
+        split("MainDockSpace", "PanelSpace", imgui.Dir.down, 0.40),
+        split("MainDockSpace", "ViewsSpace", imgui.Dir.right, 0.45),
     ]
 
     def window(label: str, space: str, gui: Any, **kw: Any) -> hello_imgui.DockableWindow:
@@ -209,12 +213,12 @@ def _layout(state: AppState) -> hello_imgui.DockingParams:
     docking.docking_splits = splits
     docking.dockable_windows = [
         window("Editor", "EditorSpace", draw_editor, can_be_closed=False),
-        window("Diagnostics", "DiagnosticsSpace", draw_diagnostics),
+        window(DIAGNOSTICS, "BelowEditorSpace", draw_diagnostics),
+        window(INSPECTOR, "BelowEditorSpace", draw_inspector),
         window("Viewport", "MainDockSpace", draw_viewport, can_be_closed=False, flags=no_scroll),
-        window("Views", "ViewsSpace", draw_views),
+        window("Views", "ViewsSpace", draw_views, flags=no_scroll),
         window("Uniforms", "PanelSpace", draw_uniforms),
         window("Performance", "PanelSpace", draw_perf),
-        window("Inspector", "InspectorSpace", draw_inspector),
     ]
     docking.layout_condition = hello_imgui.DockingLayoutCondition.first_use_ever
     # No pass-through central node: with it, the dock space paints its background around

@@ -91,7 +91,19 @@ def _new_buffer(state: AppState, path: Path) -> EditorBuffer:
 
 
 def sync_buffers(state: AppState) -> None:
-    """Open a buffer for every file to show; close clean buffers no longer used."""
+    """Open a buffer for every file to show; close clean buffers no longer used.
+
+    Cheap when nothing changed: the file list is only rebuilt after a compile, a manifest
+    reload or a newly opened file.
+    """
+    wb = state.wb
+    key = (
+        None if wb is None else (id(wb.attempted), id(wb.stages), id(wb.manifest)),
+        tuple(state.extra_files),
+        len(state.buffers),
+    )
+    if key == state.files_key:
+        return
     wanted = editor_files(state)
     for path in wanted:
         if path not in state.buffers:
@@ -108,6 +120,7 @@ def sync_buffers(state: AppState) -> None:
         frag = wb.manifest.shaders.fragment.resolve() if wb is not None else None
         state.active_file = frag if frag in state.buffers else next(iter(state.buffers))
         state.select_tab = state.active_file
+    state.files_key = (key[0], key[1], len(state.buffers))
 
 
 # -- disk ---------------------------------------------------------------------------------------
@@ -212,6 +225,8 @@ def refresh_markers(state: AppState) -> None:
                 if d.column is None or d.column < 1:
                     continue
                 start = min(d.column - 1, len(text))
+                while start < len(text) and text[start].isspace():  # to the next token
+                    start += 1
                 end = start
                 while end < len(text) and (text[end].isalnum() or text[end] == "_"):
                     end += 1

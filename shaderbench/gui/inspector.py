@@ -108,5 +108,6 @@ def draw_inspector(state: AppState) -> None:
             if row.value is None:
                 imgui.text_disabled("not reached")
             else:
-                imgui.text(format_value(row.value))
+                imgui.text(format_value(row.value, 4))
+                imgui.set_item_tooltip(f"{row.variable} = {format_value(row.value, 9)}")
         imgui.end_table()

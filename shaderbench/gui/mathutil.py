@@ -10,6 +10,7 @@ __all__ = [
     "direction_to_angles",
     "fit_size",
     "format_value",
+    "grid_layout",
     "normalized",
     "rounded_value",
 ]
@@ -52,6 +53,38 @@ def fit_size(image: tuple[int, int], box: tuple[float, float]) -> tuple[float, f
         return (0.0, 0.0)
     scale = min(bw / iw, bh / ih)
     return (iw * scale, ih * scale)
+
+
+def grid_layout(
+    count: int,
+    box: tuple[float, float],
+    *,
+    aspect: float = 1.0,
+    label_height: float = 0.0,
+    spacing: float = 0.0,
+    min_size: float = 48.0,
+) -> tuple[int, float]:
+    """(columns, tile width) for the largest ``count`` tiles that fit in ``box``.
+
+    Each tile is ``width x width / aspect`` plus a label of ``label_height`` above it, with
+    ``spacing`` between tiles. The width never drops below ``min_size`` (the grid then
+    scrolls).
+    """
+    if count <= 0:
+        return 1, min_size
+    bw, bh = box
+    best_cols, best = 1, 0.0
+    for cols in range(1, count + 1):
+        rows = -(-count // cols)
+        w_fit = (bw - (cols - 1) * spacing) / cols
+        h_fit = ((bh - rows * (label_height + spacing)) / rows) * aspect
+        size = min(w_fit, h_fit)
+        if size > best:
+            best_cols, best = cols, size
+    if best < min_size:  # too many to fit: as many columns of min_size as the width takes
+        cols = max(1, int((bw + spacing) // (min_size + spacing)))
+        return min(cols, count), min_size
+    return best_cols, best
 
 
 def rounded_value(value: object, digits: int = 6) -> object:

@@ -98,13 +98,13 @@ class ViewportState:
     fit: bool = True  # scale the image to the panel; False: 1:1 pixels
     image_rect: tuple[float, float, float, float] | None = None  # x, y, w, h on screen
     hovered_pixel: tuple[int, int] | None = None
+    dragging: bool = False  # orbiting: render the final image only until the drag ends
 
 
 @dataclass
 class ViewsState:
     enlarged: str | None = None
     overlays: bool = True
-    thumb_size: float = 160.0
     visible: set[str] = field(default_factory=set)  # views drawn in the last frame
     drawing: set[str] = field(default_factory=set)  # views drawn so far in this frame
     names: list[str] = field(default_factory=lambda: ["final"])
@@ -116,6 +116,7 @@ class InspectorState:
     view: str = "final"
     pixel: tuple[int, int] | None = None  # (x, y), top-left origin
     request: tuple[int, int] | None = None  # asked for, inspected by the next update
+    shown_pixel: tuple[int, int] | None = None  # the pick the panel was last raised for
     rows: list[ProbeRow] | None = None
     final_value: tuple[float, ...] | None = None
     selected: int | None = None
@@ -127,6 +128,7 @@ class PerfState:
     history: int = 240
     frame_ms: deque[float] = field(default_factory=lambda: deque(maxlen=240))
     render_ms: deque[float] = field(default_factory=lambda: deque(maxlen=240))
+    pass_ms: deque[tuple[float, ...]] = field(default_factory=lambda: deque(maxlen=240))
     renders: int = 0
     last_render_ms: float = 0.0
     passes: int = 0
@@ -155,6 +157,7 @@ class AppState:
 
     buffers: dict[Path, EditorBuffer] = field(default_factory=dict)
     extra_files: list[Path] = field(default_factory=list)  # opened from diagnostics
+    files_key: tuple[Any, ...] | None = None  # what the editor's file list was built from
     active_file: Path | None = None
     select_tab: Path | None = None
     pending_goto: tuple[Path, int | None, int | None, bool] | None = None  # 1-based
@@ -168,6 +171,7 @@ class AppState:
     rendered_key: tuple[Any, ...] | None = None
     displayed_key: tuple[Any, ...] | None = None
     render_error: str | None = None
+    errors_seen: tuple[Any, ...] = ()  # the compile errors the Diagnostics panel was raised for
 
     viewport: ViewportState = field(default_factory=ViewportState)
     views: ViewsState = field(default_factory=ViewsState)

@@ -30,6 +30,7 @@ def update(state: AppState) -> None:
     gl_used = False
     _file_changes(state)
     _compile_as_you_type(state)
+    _new_errors(state)
     gl_used |= _render(state)
     gl_used |= _inspect(state)
     gl_used |= _upload(state)
@@ -56,6 +57,21 @@ def _file_changes(state: AppState) -> None:
         hello_imgui.request_refresh()  # the burst settles in a few ms: look again soon
 
 
+def _bring_to_front(label: str) -> None:
+    hello_imgui.get_runner_params().docking_params.focus_dockable_window(label)
+
+
+def _new_errors(state: AppState) -> None:
+    """Bring the Diagnostics panel to the front when a compile fails anew."""
+    wb = state.wb
+    assert wb is not None
+    errors = tuple((d.file, d.line, d.message) for d in wb.diagnostics if d.is_error)
+    if errors != state.errors_seen:
+        state.errors_seen = errors
+        if errors:
+            _bring_to_front("Diagnostics")
+
+
 def _compile_as_you_type(state: AppState) -> None:
     wb = state.wb
     assert wb is not None
@@ -80,6 +96,8 @@ def _compile_as_you_type(state: AppState) -> None:
 
 
 def _wanted_views(state: AppState) -> tuple[str, ...]:
+    if state.viewport.dragging:
+        return ()  # keep orbiting fluid; the views follow when the drag ends
     wanted = set(state.views.visible)
     if state.inspector.pixel is not None:
         wanted.add(state.inspector.view)
@@ -115,6 +133,7 @@ def _render(state: AppState) -> bool:
     perf.renders += 1
     perf.last_render_ms = frame.render_s * 1000.0
     perf.render_ms.append(perf.last_render_ms)
+    perf.pass_ms.append(tuple(s * 1000.0 for s in getattr(frame, "pass_s", ()) or ()))
     perf.passes = int(getattr(frame, "passes", 1) or 1)
     perf.live_views = (wbapi.FINAL, *[v for v in views if v in frame.views])
     if state.inspector.pixel is not None:
@@ -141,6 +160,9 @@ def _inspect(state: AppState) -> bool:
         insp.error = f"inspect failed: {type(exc).__name__}: {exc}"
         rows = None
     insp.rows = rows
+    if insp.pixel != insp.shown_pixel:  # a new pick (not a re-inspection): show the panel
+        insp.shown_pixel = insp.pixel
+        _bring_to_front("Inspector")
     if rows is not None and (insp.selected is None or insp.selected >= len(rows)):
         insp.selected = None
     return rows is not None

@@ -59,7 +59,26 @@ def draw_image_canvas(
     )
     dl = imgui.get_window_draw_list()
     dl.add_image(imgui.ImTextureRef(tex), imgui.ImVec2(x0, y0), imgui.ImVec2(x0 + w, y0 + h))
+    picked = state.inspector.pixel
+    if picked is not None and state.frame is not None:
+        _draw_pixel_marker(dl, (x0, y0, w, h), state.frame.size, picked)
     return (float(x0), float(y0), float(w), float(h)), clicked
+
+
+def _draw_pixel_marker(
+    dl: imgui.ImDrawList,
+    rect: tuple[float, float, float, float],
+    image_size: tuple[int, int],
+    pixel: tuple[int, int],
+) -> None:
+    """A ring around the inspected pixel (dark and light, visible on any image)."""
+    x0, y0, w, h = rect
+    iw, ih = image_size
+    cx = x0 + (pixel[0] + 0.5) * w / iw
+    cy = y0 + (pixel[1] + 0.5) * h / ih
+    r = max(4.0, 0.5 * w / iw + 3.0)
+    dl.add_circle(imgui.ImVec2(cx, cy), r + 1.0, imgui.IM_COL32(0, 0, 0, 220), 0, 3.0)
+    dl.add_circle(imgui.ImVec2(cx, cy), r, imgui.IM_COL32(255, 255, 255, 255), 0, 1.5)
 
 
 def _mesh_combo(state: AppState) -> None:
@@ -70,7 +89,7 @@ def _mesh_combo(state: AppState) -> None:
     labels = [f"project mesh ({own})", *PRIMITIVES]
     current = 0 if wb.mesh_override is None else 1 + list(PRIMITIVES).index(str(wb.mesh_override))
     imgui.set_next_item_width(imgui.get_font_size() * 11)
-    changed, index = imgui.combo("##mesh", current, labels)
+    changed, index = imgui.combo("mesh", current, labels)
     imgui.set_item_tooltip("The project's mesh, or a built-in primitive")
     if changed and index != current:
         wb.set_mesh(None if index == 0 else list(PRIMITIVES)[index - 1])
@@ -138,7 +157,9 @@ def draw_viewport(state: AppState) -> None:
     rect, _ = shown
     state.viewport.image_rect = rect
     io = imgui.get_io()
-    if imgui.is_item_active() and imgui.is_mouse_dragging(imgui.MouseButton_.left, 1.0):
+    dragging = imgui.is_item_active() and imgui.is_mouse_dragging(imgui.MouseButton_.left, 1.0)
+    state.viewport.dragging = dragging
+    if dragging:
         dx, dy = io.mouse_delta.x, io.mouse_delta.y
         if dx or dy:
             wb.set_camera(wb.camera.orbit(-dx * ORBIT_DEG_PER_PIXEL, dy * ORBIT_DEG_PER_PIXEL))

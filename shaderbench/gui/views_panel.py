@@ -9,7 +9,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from shaderbench.gui import wbapi
-from shaderbench.gui.mathutil import fit_size, format_value
+from shaderbench.gui.mathutil import fit_size, format_value, grid_layout
 from shaderbench.gui.state import AppState
 from shaderbench.gui.viewport import draw_image_canvas, pixel_at
 
@@ -48,10 +48,18 @@ def _label(state: AppState, name: str) -> str:
     return f"{name}  {info.label()}"
 
 
-def _draw_label(state: AppState, name: str, *, full: bool) -> None:
-    """The view's name and mapping; NaN/Inf/negative counts in red when there are any."""
-    imgui.text(_label(state, name) if full else name)
+def _draw_label(state: AppState, name: str, width: float | None = None) -> None:
+    """The view's name, mapping and range (as much as fits in ``width``); a red "(!)" with
+    the counts when it has NaN, Inf or unexpected negative pixels."""
     info = state.views.info.get(name)
+    text = _label(state, name)
+    if width is not None and imgui.calc_text_size(text).x > width:
+        text = f"{name}  {info.mapping}" if info is not None else name
+        if imgui.calc_text_size(text).x > width:
+            text = name
+    imgui.text(text)
+    if info is not None:
+        imgui.set_item_tooltip(f"{_label(state, name)}\n{info.problems() or 'all values finite'}")
     problems = info.problems() if info is not None else ""
     if info is not None and (info.nan or info.inf or (info.negative and info.mapping != "signed")):
         imgui.same_line()
@@ -65,7 +73,7 @@ def _draw_enlarged(state: AppState, name: str) -> None:
     if imgui.button("< All views"):
         state.views.enlarged = None
     imgui.same_line()
-    _draw_label(state, name, full=True)
+    _draw_label(state, name)
     state.views.drawing.add(name)
     avail = imgui.get_content_region_avail()
     assert state.frame is not None
@@ -83,11 +91,10 @@ def draw_views(state: AppState) -> None:
         return
     state.views.names = wbapi.view_names(wb)
     _, state.views.overlays = imgui.checkbox("NaN/Inf/negative overlays", state.views.overlays)
-    imgui.set_item_tooltip("NaN red, Inf green, negative blue (RenderDoc's convention)")
-    imgui.same_line()
-    imgui.set_next_item_width(imgui.get_font_size() * 7)
-    _, state.views.thumb_size = imgui.slider_float(
-        "size##thumbs", state.views.thumb_size, 64.0, 512.0, "%.0f px"
+    imgui.set_item_tooltip(
+        "NaN red, Inf green, negative blue (RenderDoc's convention); grey checker: the "
+        "statement never ran at that pixel.\nClick a view to enlarge it; right-click a pixel "
+        "to inspect it."
     )
     if len(state.views.names) == 1:
         imgui.text_disabled("No views: main() has no local to show (see Diagnostics).")
@@ -96,17 +103,25 @@ def draw_views(state: AppState) -> None:
         _draw_enlarged(state, state.views.enlarged)
         return
     state.views.enlarged = None
-    avail_w = imgui.get_content_region_avail().x
-    spacing = imgui.get_style().item_spacing.x
-    thumb = min(state.views.thumb_size, max(48.0, avail_w))
-    columns = max(1, int((avail_w + spacing) // (thumb + spacing)))
-    size = fit_size(state.frame.size, (thumb, thumb))
+    avail = imgui.get_content_region_avail()
+    style = imgui.get_style()
+    iw, ih = state.frame.size
+    columns, thumb = grid_layout(
+        len(names),
+        (avail.x - style.scrollbar_size, avail.y),
+        aspect=iw / ih,
+        label_height=imgui.get_text_line_height_with_spacing(),
+        spacing=style.item_spacing.x,
+        min_size=64.0,
+    )
+    thumb = min(thumb, 512.0)
+    size = (thumb, thumb * ih / iw)
     for i, name in enumerate(names):
         if i % columns:
             imgui.same_line()
         imgui.begin_group()
         state.views.drawing.add(name)
-        _draw_label(state, name, full=thumb >= 120)
+        _draw_label(state, name, thumb - imgui.get_font_size() * 1.5)
         shown = draw_image_canvas(state, name, f"##view:{name}", size)
         if shown is not None:
             rect, clicked = shown
