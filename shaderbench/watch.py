@@ -150,7 +150,8 @@ class ProjectWatcher:
             reload(path)              # read with read_text_retry(path)
 
     A save known to be complete (a write whose file was closed, an atomic rename onto the
-    target) is reported at once: a lone save is not delayed. Otherwise ``debounce_s`` is
+    target) is reported at once: a lone save is not delayed; further complete saves within
+    ``debounce_s`` of a report are gathered into the next one. Otherwise ``debounce_s`` is
     the quiet time that ends a burst of events: changes are reported ``debounce_s`` after
     the last event on any watched file (but no later than
     ``max(0.5, 25 * debounce_s)`` after the first, so a file that is written continuously
@@ -184,6 +185,7 @@ class ProjectWatcher:
         # Guarded by _cond (shared with the observer thread):
         self._pending: set[Path] = set()
         self._unsettled: set[Path] = set()  # pending files whose save may not be complete
+        self._last_taken = -math.inf  # when changes were last handed to the consumer
         self._first_event: float | None = None
         self._last_event: float | None = None
         self._rescan = False
@@ -295,15 +297,25 @@ class ProjectWatcher:
     def poll(self, timeout: float = 0.0) -> set[Path]:
         """Drain the watched files that changed since the last poll (resolved paths).
 
-        Non-blocking by default: returns only changes whose burst has settled (no event
-        for ``debounce_s``). With ``timeout > 0`` it blocks up to ``timeout`` seconds for
-        the first change, then until that burst settles (at most ``max_delay_s`` after
+        Non-blocking by default: returns only changes that are ready (a complete save, or a
+        burst with no event for ``debounce_s``), and never waits. With ``timeout > 0`` it
+        blocks up to ``timeout`` seconds for the first change, then until that burst settles (at most ``max_delay_s`` after
         its first event), and returns every file changed in it. A deleted file is
         reported too: the consumer finds it missing. On a stopped watcher nothing new can
         arrive, so whatever is pending is returned at once.
         """
         if not isinstance(timeout, (int, float)) or math.isnan(timeout) or timeout < 0:
             raise ValueError(f"ProjectWatcher.poll: timeout must be >= 0, got {timeout!r}")
+        if timeout == 0:  # never wait, not even for a burst that has begun (a GUI frame)
+            with self._cond:
+                rescan = self._rescan
+                ready_at = self._ready_at_locked()
+                if not rescan and (
+                    not self._running or (ready_at is not None and ready_at <= time.monotonic())
+                ):
+                    return self._take_locked()
+                if not rescan:
+                    return set()
         return self._drain(time.monotonic() + timeout)
 
     def wait(self, timeout: float | None = None) -> set[Path]:
@@ -331,8 +343,10 @@ class ProjectWatcher:
     def _ready_at_locked(self) -> float | None:
         if not self._pending or self._first_event is None or self._last_event is None:
             return None
-        if not self._unsettled:  # every pending save is complete: no need to wait
-            return self._last_event
+        if not self._unsettled:
+            # Every pending save is complete: report at once, but at most once per
+            # debounce window, so that a burst of saves coalesces into a few reports.
+            return max(self._first_event, self._last_taken + self.debounce_s)
         return min(self._last_event + self.debounce_s, self._first_event + self.max_delay_s)
 
     def _take_locked(self) -> set[Path]:
@@ -340,6 +354,7 @@ class ProjectWatcher:
         self._pending = set()
         self._unsettled = set()
         self._first_event = self._last_event = None
+        self._last_taken = time.monotonic()
         return changed
 
     def _drain(self, deadline: float) -> set[Path]:
@@ -505,7 +520,7 @@ class ProjectWatcher:
         # open, a delete or rename away that a new file may follow) waits for its burst to
         # settle.
         if kind == EVENT_TYPE_CLOSED:
-            self._post(changed, complete=changed)
+            self._post(changed, complete=changed, open_=())
         elif kind == EVENT_TYPE_MOVED and dest is not None:
             done = plan.aliases.get(dest, frozenset())
             self._post(changed, complete=done, open_=changed - done)

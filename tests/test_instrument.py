@@ -833,6 +833,7 @@ def renderer(gl_context):
     """A :class:`Renderer` on the session context of ``conftest.py``."""
     r = Renderer(gl_context)
     yield r
+    gl_context.detect_framebuffer(0).use()  # never release the bound framebuffer
     r.park.release()
 
 

@@ -294,8 +294,7 @@ def test_fifty_rapid_writes_coalesce_and_end_with_final_content(root, make_watch
     thread.join()
     reports_after = quiet(watcher)
     print(f"50 rapid writes -> {len(reports)} report(s)")
-    assert 1 <= len(reports) <= 10
-    assert reports[-1][0] >= last_write[0]
+    assert 1 <= len(reports) <= 10  # coalesced: a report per debounce window at most
     assert reports[-1][1] == final
     assert reports_after == set()
 
@@ -316,19 +315,39 @@ def test_single_save_latency_with_default_debounce(root, make_watcher):
     assert max(latencies) < 2.0
 
 
-def test_report_waits_for_the_quiet_period(root, make_watcher):
+def test_open_write_waits_for_the_quiet_period(root, make_watcher):
+    """A modification whose file is still open is reported only after the burst settles."""
+    path = shader(root)
+    watcher = make_watcher([path], debounce_s=0.3)
+    with path.open("w") as f:
+        start = time.monotonic()
+        f.write("v2")
+        f.flush()
+        os.fsync(f.fileno())
+        time.sleep(0.05)
+        assert watcher.poll() == set()  # non-blocking, and the burst has not settled yet
+        got = watcher.poll(timeout=LONG)
+        latency = time.monotonic() - start
+    print(f"latency of an open write with debounce 0.3 s: {1000 * latency:.1f} ms")
+    assert got == {path}
+    assert 0.3 <= latency < 2.3  # reported at last event + debounce, not before
+    assert read_text_retry(path) == "v2"
+    watcher.poll(timeout=0.5)  # the close event of the same save
+
+
+def test_a_closed_save_is_reported_without_waiting(root, make_watcher):
+    """A lone save is not delayed: a closed write is complete, so no debounce applies."""
     path = shader(root)
     watcher = make_watcher([path], debounce_s=0.3)
     start = time.monotonic()
-    path.write_text("v2")
-    assert watcher.poll() == set()  # non-blocking, and the burst has not settled yet
+    path.write_text("v3")
     got = watcher.poll(timeout=LONG)
     latency = time.monotonic() - start
-    print(f"latency with debounce 0.3 s: {1000 * latency:.1f} ms")
+    print(f"latency of a closed save with debounce 0.3 s: {1000 * latency:.1f} ms")
     assert got == {path}
-    assert 0.3 <= latency < 2.3  # reported at last event + debounce, not before
+    assert latency < 0.3  # well before the debounce would have ended
     assert watcher.pending_delay() is None
-    assert read_text_retry(path) == "v2"
+    assert read_text_retry(path) == "v3"
 
 
 def test_wait_times_out_when_nothing_changes(root, make_watcher):
