@@ -420,6 +420,118 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rich_console(stream: Any) -> Any:
+    """A rich Console on ``stream``: colour only on a TTY (rich honours NO_COLOR itself);
+    a wide, plain table when the output is a file or a CI log."""
+    from rich.console import Console
+
+    tty = bool(getattr(stream, "isatty", lambda: False)())
+    return Console(file=stream, width=None if tty else 160, force_terminal=None)
+
+
+def _progress(console: Any, what: str) -> Any:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    return Progress(
+        TextColumn(f"[bold]{what}[/bold]"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.description}"),
+        console=console,
+        transient=True,
+        disable=not console.is_terminal,
+    )
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from shaderbench.analysis.bench import run_bench, write_outputs
+    from shaderbench.project import load_manifest
+
+    name = load_manifest(args.project).name
+    err = _rich_console(sys.stderr)
+    with _progress(err, f"bench {name}") as bar:
+        task = bar.add_task("", total=None)
+
+        def advance(what: str, done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total, description=what)
+
+        result = run_bench(
+            args.project,
+            quick=args.quick,
+            size=args.size,
+            frames=args.frames,
+            metric=args.metric,
+            progress=advance,
+        )
+    out_dir = args.out if args.out is not None else Path("out") / "bench" / name
+    paths = write_outputs(result, out_dir)
+    if args.json:
+        import json
+
+        print(json.dumps(result.to_dict(), indent=2))
+    else:
+        out = _rich_console(sys.stdout)
+        out.print(result.table())
+        for line in result.summary():
+            out.print(line, highlight=False, markup=False)
+    print(
+        f"wrote {', '.join(str(p) for p in paths)} ({len(result.points)} points, "
+        f"{result.wall_s:.1f} s)",
+        file=sys.stderr,
+    )
+    return 0
+
+
+def cmd_stress(args: argparse.Namespace) -> int:
+    from shaderbench.analysis.stress import run_stress
+    from shaderbench.project import load_manifest
+
+    name = load_manifest(args.project).name
+    err = _rich_console(sys.stderr)
+    with _progress(err, f"stress {name}") as bar:
+        task = bar.add_task("", total=None)
+
+        def advance(what: str, done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total, description=what)
+
+        try:
+            report = run_stress(
+                args.project,
+                size=args.size,
+                cases=args.case,
+                uniforms=dict(args.set or []),
+                progress=advance,
+            )
+        except ValueError as exc:  # an unknown --case
+            raise _UsageError(str(exc)) from None
+    if args.json:
+        import json
+
+        print(json.dumps(report.to_dict(), indent=2))
+    else:
+        out = _rich_console(sys.stdout)
+        out.print(report.table())
+        for line in report.lines():
+            out.print(line, highlight=False, markup=False)
+    return 0 if report.ok else 1
+
+
+def _metric_arg(text: str) -> str:
+    from shaderbench.analysis.bench import METRICS
+
+    if text not in METRICS:
+        raise argparse.ArgumentTypeError(
+            f"unknown metric {text!r}; expected one of {', '.join(METRICS)}"
+        )
+    return text
+
+
+def _frames_arg(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a number of frames >= 1, got {text!r}")
+    return int(text)
+
+
 # -- parser ---------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
@@ -655,6 +767,64 @@ def build_parser() -> argparse.ArgumentParser:
         help="render every project on this primitive or mesh file instead",
     )
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser(
+        "bench",
+        help="frame time against error over the shading trade-offs: table, CSV, JSON, plot",
+        description="Sweep tessellation, per-vertex vs per-fragment shading, renormalizing, "
+        "cheaper pow, emulated fp16, MSAA and resolution (as [bench] declares); time each "
+        "point and measure its error against the float64 reference. Writes bench.csv, "
+        "bench.json and bench.png (time against error, Pareto front marked). "
+        "See docs/bench-and-stress.md.",
+    )
+    project_arg(p)
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="where to write bench.csv/.json/.png (default out/bench/<project name>)",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="a CI-size run: 5 frames, fewer values, no grids, 128 pixels on the long side",
+    )
+    p.add_argument("--size", type=_size, metavar="WxH", help="render size (default [bench] size)")
+    p.add_argument("--frames", type=_frames_arg, metavar="N", help="timed frames per point")
+    p.add_argument(
+        "--metric",
+        type=_metric_arg,
+        metavar="NAME",
+        help="the error the Pareto front uses: rmse (default), surface_rmse, max_abs, flip",
+    )
+    p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
+    p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser(
+        "stress",
+        help="render adversarial cases and trace every NaN/Inf to its statement",
+        description="Render the project under adversarial cases (zero light, shininess 0, "
+        "zero normals, grazing angles, extreme scales, emulated fp16, ...), count NaN/Inf "
+        "pixels per view and name the first statement that produced them. Exit 1 when any "
+        "case produces NaN/Inf. See docs/bench-and-stress.md.",
+    )
+    project_arg(p)
+    p.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
+    p.add_argument("--size", type=_size, metavar="WxH", help="render size (default [stress] size)")
+    p.add_argument(
+        "--case",
+        action="append",
+        metavar="NAME",
+        help="run only this case (repeatable), e.g. --case light_zero",
+    )
+    p.add_argument(
+        "--set",
+        type=_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="override a uniform under every case, e.g. --set u_kd=1",
+    )
+    p.set_defaults(func=cmd_stress)
     return parser
 
 

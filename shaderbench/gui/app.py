@@ -28,7 +28,7 @@ __all__ = ["NoDisplayError", "build_runner_params", "display_problem", "run_gui"
 
 WINDOW_TITLE = "shaderbench"
 DIAGNOSTICS = "Diagnostics"
-INSPECTOR = "Inspector"
+INSPECTOR = "Inspector"  # raised by update.py when a pixel is picked
 UNSAVED_POPUP = "Unsaved edits"
 
 _HEADLESS_HINT = (
@@ -164,13 +164,13 @@ def _layout(state: AppState) -> hello_imgui.DockingParams:
         ┌──────────────┬────────────┬──────────┐
         │ Editor       │ Viewport   │ Views    │
         │              │            │          │
-        │              ├────────────┴──────────┤
-        ├──────────────┤ Uniforms | Performance│
-        │ Diagnostics | Inspector │            │
-        └──────────────┴───────────────────────┘
+        │              ├──────────┬─┴──────────┤
+        ├──────────────┤ Uniforms │ Inspector |│
+        │ Diagnostics  │          │ Performance│
+        └──────────────┴──────────┴────────────┘
 
-    The diagnostics and the inspector share the space under the editor (both point at its
-    lines); each comes to the front when it has something new (an error, a picked pixel).
+    The Diagnostics stay in view under the editor (no tab to raise, so typing never loses
+    the focus to them); the Inspector comes to the front when a pixel is picked.
     """
     from imgui_bundle import hello_imgui, imgui
 
@@ -189,9 +189,10 @@ def _layout(state: AppState) -> hello_imgui.DockingParams:
 
     splits = [
         split("MainDockSpace", "EditorSpace", imgui.Dir.left, 0.40),
-        split("EditorSpace", "BelowEditorSpace", imgui.Dir.down, 0.30),
+        split("EditorSpace", "DiagnosticsSpace", imgui.Dir.down, 0.22),
         split("MainDockSpace", "PanelSpace", imgui.Dir.down, 0.40),
         split("MainDockSpace", "ViewsSpace", imgui.Dir.right, 0.45),
+        split("PanelSpace", "InspectorSpace", imgui.Dir.right, 0.52),
     ]
 
     def window(label: str, space: str, gui: Any, **kw: Any) -> hello_imgui.DockableWindow:
@@ -213,12 +214,12 @@ def _layout(state: AppState) -> hello_imgui.DockingParams:
     docking.docking_splits = splits
     docking.dockable_windows = [
         window("Editor", "EditorSpace", draw_editor, can_be_closed=False),
-        window(DIAGNOSTICS, "BelowEditorSpace", draw_diagnostics),
-        window(INSPECTOR, "BelowEditorSpace", draw_inspector),
+        window(DIAGNOSTICS, "DiagnosticsSpace", draw_diagnostics),
         window("Viewport", "MainDockSpace", draw_viewport, can_be_closed=False, flags=no_scroll),
         window("Views", "ViewsSpace", draw_views, flags=no_scroll),
         window("Uniforms", "PanelSpace", draw_uniforms),
-        window("Performance", "PanelSpace", draw_perf),
+        window(INSPECTOR, "InspectorSpace", draw_inspector),
+        window("Performance", "InspectorSpace", draw_perf),
     ]
     docking.layout_condition = hello_imgui.DockingLayoutCondition.first_use_ever
     # No pass-through central node: with it, the dock space paints its background around

@@ -171,7 +171,6 @@ class AppState:
     rendered_key: tuple[Any, ...] | None = None
     displayed_key: tuple[Any, ...] | None = None
     render_error: str | None = None
-    errors_seen: tuple[Any, ...] = ()  # the compile errors the Diagnostics panel was raised for
 
     viewport: ViewportState = field(default_factory=ViewportState)
     views: ViewsState = field(default_factory=ViewsState)

@@ -243,9 +243,13 @@ def draw_uniforms(state: AppState) -> None:
     samplers = [n for n, u in active.items() if "sampler" in u.glsl_type]
     system = [n for n in active if n in SYSTEM_UNIFORMS]
     unused = [n for n in wb.manifest.uniforms if n not in active]
-    if samplers:
-        imgui.text_disabled("textures: " + ", ".join(samplers))
-    if system:
-        imgui.text_disabled("set by the workbench: " + ", ".join(system))
-    if unused:
-        imgui.text_disabled("not used by the program: " + ", ".join(unused))
+    disabled = imgui.get_style().color_(imgui.Col_.text_disabled)
+    imgui.push_style_color(imgui.Col_.text, disabled)
+    for label, names in (
+        ("textures", samplers),
+        ("set by the workbench", system),
+        ("in shaderbench.toml, not used by the program", unused),
+    ):
+        if names:
+            imgui.text_wrapped(f"{label}: {', '.join(names)}")
+    imgui.pop_style_color()

@@ -30,7 +30,6 @@ def update(state: AppState) -> None:
     gl_used = False
     _file_changes(state)
     _compile_as_you_type(state)
-    _new_errors(state)
     gl_used |= _render(state)
     gl_used |= _inspect(state)
     gl_used |= _upload(state)
@@ -59,17 +58,6 @@ def _file_changes(state: AppState) -> None:
 
 def _bring_to_front(label: str) -> None:
     hello_imgui.get_runner_params().docking_params.focus_dockable_window(label)
-
-
-def _new_errors(state: AppState) -> None:
-    """Bring the Diagnostics panel to the front when a compile fails anew."""
-    wb = state.wb
-    assert wb is not None
-    errors = tuple((d.file, d.line, d.message) for d in wb.diagnostics if d.is_error)
-    if errors != state.errors_seen:
-        state.errors_seen = errors
-        if errors:
-            _bring_to_front("Diagnostics")
 
 
 def _compile_as_you_type(state: AppState) -> None:

@@ -2,8 +2,8 @@
 
 Each function uses the Workbench's own method when it has it and otherwise does the most
 that the current API allows (final image only, no per-statement values, ...), so the GUI
-works at every step of the Workbench's growth. Views and inspection are in the Workbench
-now; buffer compiles, ``poll()`` and a model-transform setter are still to come.
+works at every step of the Workbench's growth. Views, inspection, watching and compiling
+unsaved text are in the Workbench now; a model-transform setter is still to come.
 No GL and no GLSL logic lives here.
 """
 
@@ -193,14 +193,23 @@ def inspect_pixel(wb: Workbench, x: int, y: int) -> list[ProbeRow] | None:
 
 # -- compile ------------------------------------------------------------------------------------
 def supports_buffer_compile(wb: Workbench) -> bool:
-    """True when ``wb.compile(buffers={path: text})`` compiles unsaved editor text."""
-    return _accepts(wb.compile, "buffers")
+    """True when the Workbench compiles unsaved editor text (``compile(read=...)``)."""
+    return _accepts(wb.compile, "read") or _accepts(wb.compile, "buffers")
 
 
 def compile_buffers(wb: Workbench, buffers: Mapping[Path, str]) -> bool:
-    if not supports_buffer_compile(wb):
-        raise NotImplementedError("this Workbench cannot compile unsaved text")
-    return bool(wb.compile(buffers=dict(buffers)))  # type: ignore[call-arg]
+    """Compile with ``buffers`` (path -> unsaved text) in place of those files' contents."""
+    texts = {Path(p).resolve(): t for p, t in buffers.items()}
+    if _accepts(wb.compile, "read"):
+
+        def read(path: Path) -> str:
+            text = texts.get(Path(path).resolve())
+            return text if text is not None else Path(path).read_text(encoding="utf-8")
+
+        return bool(wb.compile(read=read))  # type: ignore[call-arg]
+    if _accepts(wb.compile, "buffers"):
+        return bool(wb.compile(buffers=texts))  # type: ignore[call-arg]
+    raise NotImplementedError("this Workbench cannot compile unsaved text")
 
 
 # -- model transform ----------------------------------------------------------------------------
@@ -217,53 +226,50 @@ def set_model_transform(wb: Workbench, transform: ModelTransform) -> None:
 
 # -- file changes -------------------------------------------------------------------------------
 class FileWatch:
-    """Drains file changes on the GL thread and applies them through ``wb.reload``.
+    """Drains file changes on the GL thread and applies them through the Workbench.
 
-    Uses ``wb.poll()`` when the Workbench has it; until then it runs a
-    :class:`~shaderbench.watch.ProjectWatcher` over ``wb.watched_files`` itself. ``wake``
-    is called on the watcher's thread when something changed (it must be thread-safe:
-    the GUI passes ``hello_imgui.request_refresh``).
+    Uses the Workbench's own watcher (``wb.watch(on_change)`` / ``wb.poll()``) when it has
+    one; otherwise runs a :class:`~shaderbench.watch.ProjectWatcher` over
+    ``wb.watched_files`` itself and applies changes with ``wb.reload``. ``wake`` is called
+    on the watcher's thread when something changed (it must be thread-safe: the GUI passes
+    ``hello_imgui.request_refresh``).
     """
 
     def __init__(self, wb: Workbench, wake: Callable[[], None] | None = None):
         self.wb = wb
-        self.wake = wake
-        self._watcher: Any = None
-        if hasattr(wb, "poll"):
-            watcher = getattr(wb, "watcher", None)
-            if watcher is not None and wake is not None:
-                watcher.on_change = wake
+        self._own: Any = None
+        if hasattr(wb, "watch") and hasattr(wb, "poll"):
+            wb.watch(on_change=wake)  # type: ignore[attr-defined]
         else:
             from shaderbench.watch import ProjectWatcher
 
-            self._watcher = ProjectWatcher(sorted(wb.watched_files), on_change=wake)
-            self._watcher.start()
+            self._own = ProjectWatcher(sorted(wb.watched_files), on_change=wake)
+            self._own.start()
 
     def poll(self) -> ReloadReport | None:
         """Apply the settled changes; the report of what was reloaded, or None."""
-        if self._watcher is None:
-            report = self.wb.poll()  # type: ignore[attr-defined]
-            watcher = getattr(self.wb, "watcher", None)
-            if watcher is not None and self.wake is not None and watcher.on_change is None:
-                watcher.on_change = self.wake
-            return report
-        changed = self._watcher.poll()
+        if self._own is None:
+            return self.wb.poll()  # type: ignore[attr-defined]
+        changed = self._own.poll()
         if not changed:
             return None
         report = self.wb.reload(changed)
-        self._watcher.watch(sorted(self.wb.watched_files))  # includes may have changed
+        self._own.watch(sorted(self.wb.watched_files))  # includes may have changed
         return report
 
     def pending(self) -> bool:
         """True while changes were seen but are not settled yet (keep polling soon)."""
-        watcher = self._watcher if self._watcher is not None else getattr(self.wb, "watcher", None)
-        delay = getattr(watcher, "pending_delay", None)
-        if delay is None:
+        if self._own is not None:
+            delay = self._own.pending_delay()
+        elif hasattr(self.wb, "pending_change_delay"):
+            delay = self.wb.pending_change_delay()  # type: ignore[attr-defined]
+        else:
             return False
-        d = delay()
-        return d is not None and math.isfinite(d)
+        return delay is not None and math.isfinite(delay)
 
     def close(self) -> None:
-        if self._watcher is not None:
-            self._watcher.stop()
-            self._watcher = None
+        if self._own is not None:
+            self._own.stop()
+            self._own = None
+        elif hasattr(self.wb, "stop_watching"):
+            self.wb.stop_watching()  # type: ignore[attr-defined]
