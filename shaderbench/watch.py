@@ -300,9 +300,9 @@ class ProjectWatcher:
         Non-blocking by default: returns only changes that are ready (a complete save, or a
         burst with no event for ``debounce_s``), and never waits. With ``timeout > 0`` it
         blocks up to ``timeout`` seconds for the first change, then until that burst
-        settles (at most ``max_delay_s`` after its first event), and returns every file changed in it. A deleted file is
-        reported too: the consumer finds it missing. On a stopped watcher nothing new can
-        arrive, so whatever is pending is returned at once.
+        settles (at most ``max_delay_s`` after its first event), and returns every file
+        changed in it. A deleted file is reported too: the consumer finds it missing. On a
+        stopped watcher nothing new can arrive, so whatever is pending is returned at once.
         """
         if not isinstance(timeout, (int, float)) or math.isnan(timeout) or timeout < 0:
             raise ValueError(f"ProjectWatcher.poll: timeout must be >= 0, got {timeout!r}")
