@@ -28,7 +28,7 @@ from shaderbench.geometry.transforms import look_at, model_matrix, normal_matrix
 from shaderbench.glsl.diagnostics import Diagnostic
 from shaderbench.glsl.linemap import SourceLocation
 from shaderbench.glsl.preprocess import Processed, preprocess
-from shaderbench.project import Manifest, load_manifest
+from shaderbench.project import Manifest, ModelTransform, load_manifest
 
 if TYPE_CHECKING:
     import moderngl
@@ -265,6 +265,7 @@ class Workbench:
         self._gpu_mesh: GpuMesh | None = None
         self._textures: dict[str, Any] = {}  # uniform name -> moderngl.Texture
         self.camera_override: Camera | None = None
+        self.model_override: ModelTransform | None = None
         self.time = 0.0
         self.generation = 0  # bumped on every change that can alter the image
         self._info: ShaderInfo | None = None
@@ -486,8 +487,21 @@ class Workbench:
         pos, tgt, near, far = frame_mesh(world.min(axis=0), world.max(axis=0), fov, w / h)
         return Camera(tuple(pos), tuple(tgt), (0.0, 1.0, 0.0), fov, near, far)
 
+    @property
+    def model_transform(self) -> ModelTransform:
+        """The session's model transform: the override, else the manifest's ``[model]``."""
+        return self.model_override or self.manifest.model
+
+    def set_model_transform(self, transform: ModelTransform | None) -> None:
+        """Override the model transform for this session (None: the manifest's again).
+
+        The override survives manifest reloads; the manifest file is not touched.
+        """
+        self.model_override = transform
+        self.generation += 1
+
     def model_matrix(self) -> np.ndarray:
-        t = self.manifest.model
+        t = self.model_transform
         return model_matrix(t.translate, t.rotate, t.scale)
 
     def uniform_values(self) -> dict[str, Any]:
@@ -706,6 +720,15 @@ class Workbench:
             + f" (available: {', '.join(names)})"
         )
 
+    def view_value(
+        self, name: str, frame: Frame, x: int, y: int
+    ) -> tuple[float | int | bool, ...] | None:
+        """The exact value of view ``name`` at pixel (x, y) of ``frame`` (None: not reached)."""
+        from shaderbench.display import decode_value
+
+        raw = frame.final if name == FINAL else frame.views[name]
+        return decode_value(raw[y, x], self.view(name).glsl_type)
+
     def display_view(self, name: str, frame: Frame, *, overlays: bool = True) -> MappedView:
         """A view of ``frame`` mapped for display (with NaN/Inf/negative overlays)."""
         from shaderbench.display import map_view
@@ -849,7 +872,7 @@ class Workbench:
             old, self.manifest = self.manifest, new
             report.manifest = True
             self.generation += 1
-            if everything or (old.mesh != new.mesh or old.model != new.model):
+            if everything or old.mesh != new.mesh:
                 self._drop_mesh()
                 report.mesh = True
             if old.textures != new.textures:

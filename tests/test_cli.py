@@ -133,7 +133,7 @@ def test_render_set_overrides_uniform(tmp_path, phong_project):
 
 
 def test_render_broken_shader_exits_1_and_writes_nothing(tmp_path, project, capsys):
-    replace_in(project / "phong.frag", "vec3 N = normalize(v_normal);", "vec3 N = ;")
+    replace_in(project / "phong.frag", "vec3 R = reflect(L, N);", "vec3 R = ;")
     out = tmp_path / "x.png"
     assert main(["render", str(project), "-o", str(out)]) == 1
     assert not out.exists()

@@ -275,7 +275,10 @@ def test_fifty_rapid_writes_coalesce_and_end_with_final_content(root, make_watch
     done = threading.Event()
     last_write = [0.0]
 
+    first_write = [0.0]
+
     def writer() -> None:
+        first_write[0] = time.monotonic()
         for i in range(50):
             path.write_text(f"version {i}\n" * (1 + i % 7))
         last_write[0] = time.monotonic()
@@ -294,7 +297,9 @@ def test_fifty_rapid_writes_coalesce_and_end_with_final_content(root, make_watch
     thread.join()
     reports_after = quiet(watcher)
     print(f"50 rapid writes -> {len(reports)} report(s)")
-    assert 1 <= len(reports) <= 10  # coalesced: a report per debounce window at most
+    # coalesced: at most one report per debounce window of the burst (plus its edges)
+    windows = (last_write[0] - first_write[0]) / watcher.debounce_s
+    assert 1 <= len(reports) <= windows + 2, (len(reports), windows)
     assert reports[-1][1] == final
     assert reports_after == set()
 
