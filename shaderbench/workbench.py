@@ -920,8 +920,9 @@ class Workbench:
         from shaderbench.watch import ProjectWatcher
 
         if self._watcher is None:
-            self._watcher = ProjectWatcher(self.watched_files, on_change=on_change)
-            self._watcher.start()
+            watcher = ProjectWatcher(self.watched_files, on_change=on_change)
+            watcher.start()
+            self._watcher = watcher
 
     def poll(self, timeout: float = 0.0) -> ReloadReport | None:
         """Apply the file changes the watcher saw (on this, the GL thread).

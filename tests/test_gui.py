@@ -441,10 +441,6 @@ def test_viewport_shows_exactly_the_headless_render(xvfb, project, tmp_path):
 
 @pytest.mark.gui
 def test_pick_pixel_lists_the_same_values_as_inspect(xvfb, project):
-    from shaderbench.workbench import Workbench
-
-    if not hasattr(Workbench, "inspect"):
-        pytest.skip("Workbench.inspect(x, y) is not there yet")
     frag = (project / "phong.frag").resolve()
     size = (256, 256)
     pixel = (100, 90)  # on the sphere, in its lit upper left
@@ -633,9 +629,6 @@ def test_open_without_a_display_points_to_render_and_watch(monkeypatch):
 def test_cli_open_without_a_display(monkeypatch, capsys):
     from shaderbench.cli import main
 
-    if main(["open", "--help"]) != 0:  # argparse: 2 for an unknown command
-        pytest.skip("the CLI has no `open` command yet")
-    capsys.readouterr()
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     assert main(["open", str(PHONG)]) == 1

@@ -135,7 +135,7 @@ def build_runner_params(
         p.ini_disable = True
 
     # Idle at about 1 fps when nothing happens; a file change wakes the app at once
-    # (FileWatch calls hello_imgui.request_refresh from the watcher's thread).
+    # (the Workbench's watcher calls hello_imgui.request_refresh from its thread).
     p.fps_idling.fps_idle = state.fps_idle
     p.fps_idling.enable_idling = True
     p.fps_idling.fps_max = fps_max
@@ -269,7 +269,6 @@ def _post_init(state: AppState) -> None:
 
     from shaderbench.gui.editor import sync_buffers
     from shaderbench.gui.textures import TextureCache
-    from shaderbench.gui.wbapi import FileWatch
     from shaderbench.workbench import Workbench
 
     state.started = True
@@ -281,16 +280,13 @@ def _post_init(state: AppState) -> None:
     state.wb = wb
     wb.compile()
     sync_buffers(state)
-    try:
-        state.watch = FileWatch(wb, wake=hello_imgui.request_refresh)
+    try:  # update() drains the changes with wb.poll(); the wake-up is thread-safe
+        wb.watch(on_change=hello_imgui.request_refresh)
     except Exception as exc:  # no watcher: saves from the editor still reload
         state.message(f"file watching is off: {exc}", "warning")
 
 
 def _before_exit(state: AppState) -> None:
-    if state.watch is not None:
-        state.watch.close()
-        state.watch = None
     if state.textures is not None:
         state.textures.release()
         state.textures = None

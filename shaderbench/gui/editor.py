@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 from imgui_bundle import hello_imgui, imgui
 
-from shaderbench.gui import wbapi
+from shaderbench.errors import ShaderbenchError
 from shaderbench.gui.files import copy_path, read_disk_text, write_atomic
 from shaderbench.gui.state import AppState, Conflict, EditorBuffer, TextEditor
 
@@ -23,6 +23,7 @@ if TYPE_CHECKING:
 __all__ = [
     "CONFLICT_POPUP",
     "after_reload",
+    "compile_unsaved",
     "draw_conflict_modal",
     "draw_editor",
     "editor_files",
@@ -181,6 +182,25 @@ def save_buffer(state: AppState, buf: EditorBuffer) -> bool:
     return True
 
 
+def compile_unsaved(state: AppState) -> None:
+    """Compile the editor's text: unsaved buffers in place of their files (nothing is
+    written), every other file as it is on disk; then show the new diagnostics."""
+    wb = state.wb
+    if wb is None:
+        return
+    texts = {b.path.resolve(): b.editor.get_text() for b in _dirty(state)}
+
+    def read(path: Path) -> str:
+        text = texts.get(Path(path).resolve())
+        return text if text is not None else Path(path).read_text(encoding="utf-8")
+
+    try:
+        wb.compile(read=read)
+    except ShaderbenchError as exc:
+        state.message(str(exc), "error")
+    refresh_markers(state)
+
+
 def save_all(state: AppState) -> None:
     for buf in list(state.buffers.values()):
         if buf.dirty and not save_buffer(state, buf):
@@ -283,19 +303,10 @@ def _toolbar(state: AppState) -> None:
         save_all(state)
     imgui.end_disabled()
     imgui.same_line()
-    can_buffers = state.wb is not None and wbapi.supports_buffer_compile(state.wb)
-    imgui.begin_disabled(not can_buffers)
-    if imgui.button("Compile") and state.wb is not None:
-        wbapi.compile_buffers(state.wb, {b.path: b.editor.get_text() for b in _dirty(state)})
-        refresh_markers(state)
+    if imgui.button("Compile"):
+        compile_unsaved(state)
     imgui.same_line()
     _, state.compile_as_you_type = imgui.checkbox("as you type", state.compile_as_you_type)
-    imgui.end_disabled()
-    if not can_buffers:
-        imgui.set_item_tooltip(
-            "Compiling unsaved text needs Workbench.compile(buffers=...); "
-            "save with Ctrl+S to compile"
-        )
     if buf is not None:
         imgui.same_line()
         pos = buf.editor.get_main_cursor_position()

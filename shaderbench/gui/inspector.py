@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from shaderbench.gui import wbapi
 from shaderbench.gui.mathutil import format_value
 from shaderbench.gui.state import AppState
 
@@ -53,9 +52,7 @@ def draw_inspector(state: AppState) -> None:
     if insp.error:
         imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.4, 1.0), insp.error)
     rows = insp.rows
-    if rows is None:
-        if not wbapi.supports_inspect(state.wb):
-            imgui.text_disabled("Per-statement values need Workbench.inspect(x, y).")
+    if rows is None:  # the inspection failed: the error is shown above
         return
     if not rows:
         imgui.text_disabled("No instrumented statement at this pixel.")
@@ -103,7 +100,7 @@ def draw_inspector(state: AppState) -> None:
             imgui.table_next_column()
             imgui.text(row.variable)
             imgui.table_next_column()
-            imgui.text_disabled(row.type)
+            imgui.text_disabled(row.glsl_type)
             imgui.table_next_column()
             if row.value is None:
                 imgui.text_disabled("not reached")

@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING, Any
 from imgui_bundle import imgui_color_text_edit as ed
 
 if TYPE_CHECKING:
+    from shaderbench.display import MappedView
     from shaderbench.gui.textures import TextureCache
-    from shaderbench.gui.wbapi import FileWatch, ProbeRow, ViewInfo
     from shaderbench.render.renderer import Frame
-    from shaderbench.workbench import Workbench
+    from shaderbench.workbench import InspectRow, Workbench
 
 __all__ = [
     "AppState",
@@ -108,7 +108,7 @@ class ViewsState:
     visible: set[str] = field(default_factory=set)  # views drawn in the last frame
     drawing: set[str] = field(default_factory=set)  # views drawn so far in this frame
     names: list[str] = field(default_factory=lambda: ["final"])
-    info: dict[str, ViewInfo] = field(default_factory=dict)  # how each shown view is mapped
+    info: dict[str, MappedView] = field(default_factory=dict)  # each shown view, mapped
 
 
 @dataclass
@@ -117,7 +117,7 @@ class InspectorState:
     pixel: tuple[int, int] | None = None  # (x, y), top-left origin
     request: tuple[int, int] | None = None  # asked for, inspected by the next update
     shown_pixel: tuple[int, int] | None = None  # the pick the panel was last raised for
-    rows: list[ProbeRow] | None = None
+    rows: list[InspectRow] | None = None
     final_value: tuple[float, ...] | None = None
     selected: int | None = None
     error: str | None = None
@@ -152,7 +152,6 @@ class AppState:
     wb: Workbench | None = None
     ctx: Any = None  # moderngl.Context of the window (post_init)
     textures: TextureCache | None = None
-    watch: FileWatch | None = None
     code_font: Any = None
 
     buffers: dict[Path, EditorBuffer] = field(default_factory=dict)

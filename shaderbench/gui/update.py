@@ -14,10 +14,12 @@ import traceback
 
 from imgui_bundle import hello_imgui, imgui
 
+from shaderbench.display import MappedView
 from shaderbench.errors import ShaderbenchError, ShaderCompileError
-from shaderbench.gui import editor, wbapi
+from shaderbench.gui import editor
 from shaderbench.gui.state import AppState
 from shaderbench.gui.textures import bind_screen
+from shaderbench.workbench import FINAL
 
 __all__ = ["update"]
 
@@ -43,16 +45,17 @@ def update(state: AppState) -> None:
 
 
 def _file_changes(state: AppState) -> None:
-    if state.watch is None:
-        return
+    """Apply the settled file changes the Workbench's watcher saw (nothing if not watching)."""
+    wb = state.wb
+    assert wb is not None
     try:
-        report = state.watch.poll()
+        report = wb.poll()
     except ShaderbenchError as exc:
         state.message(str(exc), "error")
         return
     if report is not None:
         editor.after_reload(state, report)
-    if state.watch.pending():
+    if wb.pending_change_delay() is not None:
         hello_imgui.request_refresh()  # the burst settles in a few ms: look again soon
 
 
@@ -61,12 +64,10 @@ def _bring_to_front(label: str) -> None:
 
 
 def _compile_as_you_type(state: AppState) -> None:
-    wb = state.wb
-    assert wb is not None
     edited = [b.edited_at for b in state.buffers.values() if b.edited_at is not None]
     if not edited:
         return
-    if not state.compile_as_you_type or not wbapi.supports_buffer_compile(wb):
+    if not state.compile_as_you_type:
         for b in state.buffers.values():
             b.edited_at = None
         return
@@ -75,12 +76,7 @@ def _compile_as_you_type(state: AppState) -> None:
         return
     for b in state.buffers.values():
         b.edited_at = None
-    buffers = {b.path: b.editor.get_text() for b in state.buffers.values() if b.dirty}
-    try:
-        wbapi.compile_buffers(wb, buffers)
-    except ShaderbenchError as exc:
-        state.message(str(exc), "error")
-    editor.refresh_markers(state)
+    editor.compile_unsaved(state)
 
 
 def _wanted_views(state: AppState) -> tuple[str, ...]:
@@ -89,7 +85,7 @@ def _wanted_views(state: AppState) -> tuple[str, ...]:
     wanted = set(state.views.visible)
     if state.inspector.pixel is not None:
         wanted.add(state.inspector.view)
-    wanted.discard(wbapi.FINAL)
+    wanted.discard(FINAL)
     names = state.views.names
     return tuple(sorted(wanted, key=lambda n: names.index(n) if n in names else len(names)))
 
@@ -103,7 +99,8 @@ def _render(state: AppState) -> bool:
         return False
     state.rendered_key = key
     try:
-        frame = wbapi.render(wb, views)
+        known = set(wb.view_names())  # a view gone from the program is not asked for
+        frame = wb.render(views=[v for v in views if v in known])
     except ShaderCompileError:
         state.render_error = "The shaders do not compile yet: see Diagnostics."
         return True
@@ -121,9 +118,9 @@ def _render(state: AppState) -> bool:
     perf.renders += 1
     perf.last_render_ms = frame.render_s * 1000.0
     perf.render_ms.append(perf.last_render_ms)
-    perf.pass_ms.append(tuple(s * 1000.0 for s in getattr(frame, "pass_s", ()) or ()))
-    perf.passes = int(getattr(frame, "passes", 1) or 1)
-    perf.live_views = (wbapi.FINAL, *[v for v in views if v in frame.views])
+    perf.pass_ms.append(tuple(s * 1000.0 for s in frame.pass_s))
+    perf.passes = frame.passes
+    perf.live_views = (FINAL, *[v for v in views if v in frame.views])
     if state.inspector.pixel is not None:
         state.inspector.request = state.inspector.pixel  # re-inspect the new image
     return True
@@ -136,10 +133,11 @@ def _inspect(state: AppState) -> bool:
     x, y = insp.request
     insp.request = None
     insp.pixel = (x, y)
-    insp.final_value = wbapi.view_value(state.wb, wbapi.FINAL, state.frame, x, y)
+    insp.final_value = None
     insp.error = None
     try:
-        rows = wbapi.inspect_pixel(state.wb, x, y)
+        insp.final_value = state.wb.view_value(FINAL, state.frame, x, y)
+        rows = state.wb.inspect(x, y)
     except ShaderbenchError as exc:
         insp.error = str(exc)
         rows = None
@@ -159,21 +157,28 @@ def _inspect(state: AppState) -> bool:
 def _upload(state: AppState) -> bool:
     if state.textures is None or state.frame is None or state.wb is None:
         return False
-    shown = {wbapi.FINAL} | {v for v in state.views.visible if v in state.frame.views}
+    shown = {FINAL} | {v for v in state.views.visible if v in state.frame.views}
     key = (state.frame_id, state.views.overlays, tuple(sorted(shown)))
     if key == state.displayed_key:
         return False
     state.displayed_key = key
     for name in sorted(shown):
         try:
-            image, info = wbapi.display_view(
-                state.wb, name, state.frame, overlays=state.views.overlays
-            )
+            mapped = _display(state, name)
         except ShaderbenchError as exc:
             state.message(f"view {name}: {exc}", "error")
             continue
-        state.textures.upload(name, image)
-        state.views.info[name] = info
+        state.textures.upload(name, mapped.pixels)
+        state.views.info[name] = mapped
     state.textures.drop(shown)
     state.views.info = {n: i for n, i in state.views.info.items() if n in shown}
     return True
+
+
+def _display(state: AppState, name: str) -> MappedView:
+    """View ``name`` of the current frame as display pixels. ``final`` is shown as rendered
+    (what ``shaderbench render`` writes), so the viewport matches the headless image exactly."""
+    assert state.wb is not None and state.frame is not None
+    if name == FINAL:
+        return MappedView(state.frame.rgba8, "rgb", (0.0, 1.0), 0, 0, 0, 0)
+    return state.wb.display_view(name, state.frame, overlays=state.views.overlays)

@@ -6,10 +6,10 @@ from dataclasses import replace
 
 from imgui_bundle import imgui
 
-from shaderbench.gui import wbapi
 from shaderbench.gui.mathutil import fit_size, format_value
 from shaderbench.gui.state import AppState
 from shaderbench.project import PRIMITIVES
+from shaderbench.workbench import FINAL
 
 __all__ = ["draw_image_canvas", "draw_viewport", "pixel_at"]
 
@@ -98,7 +98,7 @@ def _mesh_combo(state: AppState) -> None:
 def _model_transform(state: AppState) -> None:
     wb = state.wb
     assert wb is not None
-    t = wb.manifest.model
+    t = wb.model_transform
     changed_any = False
     values = {}
     for key, speed, lo, hi in (
@@ -113,7 +113,7 @@ def _model_transform(state: AppState) -> None:
         values[key] = tuple(float(c) for c in v)
         changed_any |= changed
     if changed_any:
-        wbapi.set_model_transform(wb, replace(t, **values))
+        wb.set_model_transform(replace(t, **values))
 
 
 def draw_viewport(state: AppState) -> None:
@@ -151,7 +151,7 @@ def draw_viewport(state: AppState) -> None:
         size = (float(image_size[0]), float(image_size[1]))
     if size[0] < avail.x:  # centre horizontally
         imgui.set_cursor_pos_x(imgui.get_cursor_pos_x() + (avail.x - size[0]) * 0.5)
-    shown = draw_image_canvas(state, wbapi.FINAL, "##viewport_canvas", size)
+    shown = draw_image_canvas(state, FINAL, "##viewport_canvas", size)
     if shown is None:
         return
     rect, _ = shown
@@ -171,9 +171,9 @@ def draw_viewport(state: AppState) -> None:
         state.viewport.hovered_pixel = px
         if px is not None:
             if imgui.is_mouse_clicked(imgui.MouseButton_.right):
-                state.inspector.view = wbapi.FINAL
+                state.inspector.view = FINAL
                 state.inspector.request = px
-            value = wbapi.view_value(wb, wbapi.FINAL, state.frame, *px)
+            value = wb.view_value(FINAL, state.frame, *px)
             imgui.set_tooltip(
                 f"pixel ({px[0]}, {px[1]})\nfinal = {format_value(value or ())}\n"
                 "drag: orbit · wheel: zoom · right-click: inspect"

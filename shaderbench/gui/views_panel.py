@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from shaderbench.gui import wbapi
+from shaderbench.display import MappedView
 from shaderbench.gui.mathutil import fit_size, format_value, grid_layout
 from shaderbench.gui.state import AppState
 from shaderbench.gui.viewport import draw_image_canvas, pixel_at
@@ -31,7 +31,7 @@ def _hover(state: AppState, name: str, rect: tuple[float, float, float, float]) 
     px = pixel_at(rect, state.frame.size, imgui.get_io().mouse_pos)
     if px is None:
         return
-    value = wbapi.view_value(state.wb, name, state.frame, *px)
+    value = state.wb.view_value(name, state.frame, *px)
     shown = "not reached" if value is None else format_value(value)
     imgui.set_tooltip(f"{name} at ({px[0]}, {px[1]})\n{shown}")
     if imgui.is_mouse_clicked(imgui.MouseButton_.right) or (
@@ -41,11 +41,21 @@ def _hover(state: AppState, name: str, rect: tuple[float, float, float, float]) 
         state.inspector.request = px
 
 
+def _problems(view: MappedView) -> str:
+    """``2 NaN, 10 negative`` (empty when there are none); negative values are expected,
+    and not counted, under the ``signed`` mapping."""
+    counts = [(view.nan, "NaN"), (view.inf, "Inf")]
+    if view.mapping != "signed":
+        counts.append((view.negative, "negative"))
+    counts.append((view.not_reached, "not reached"))
+    return ", ".join(f"{n} {what}" for n, what in counts if n)
+
+
 def _label(state: AppState, name: str) -> str:
     info = state.views.info.get(name)
     if info is None:
         return f"{name}  (rendering...)"
-    return f"{name}  {info.label()}"
+    return f"{name}  {info.label}"
 
 
 def _draw_label(state: AppState, name: str, width: float | None = None) -> None:
@@ -59,8 +69,8 @@ def _draw_label(state: AppState, name: str, width: float | None = None) -> None:
             text = name
     imgui.text(text)
     if info is not None:
-        imgui.set_item_tooltip(f"{_label(state, name)}\n{info.problems() or 'all values finite'}")
-    problems = info.problems() if info is not None else ""
+        imgui.set_item_tooltip(f"{_label(state, name)}\n{_problems(info) or 'all values finite'}")
+    problems = _problems(info) if info is not None else ""
     if info is not None and (info.nan or info.inf or (info.negative and info.mapping != "signed")):
         imgui.same_line()
         bad = info is not None and (info.nan or info.inf)
@@ -89,7 +99,7 @@ def draw_views(state: AppState) -> None:
     if wb is None or state.frame is None:
         imgui.text_disabled("No image yet.")
         return
-    state.views.names = wbapi.view_names(wb)
+    state.views.names = wb.view_names()
     _, state.views.overlays = imgui.checkbox("NaN/Inf/negative overlays", state.views.overlays)
     imgui.set_item_tooltip(
         "NaN red, Inf green, negative blue (RenderDoc's convention); grey checker: the "
