@@ -71,8 +71,10 @@ def main() -> int:
         second_s = time.perf_counter() - t0
         covered = float((np.abs(frame.final[..., :3] - 0.08).sum(axis=-1) > 0.05).mean())
         wb.close()
-    print(f"1M-triangle mesh: {mesh.n_triangles:,} triangles, {mesh.n_vertices:,} vertices, "
-          f"binary PLY {size_mb:.0f} MiB")
+    print(
+        f"1M-triangle mesh: {mesh.n_triangles:,} triangles, {mesh.n_vertices:,} vertices, "
+        f"binary PLY {size_mb:.0f} MiB"
+    )
     print(f"  load_mesh (trimesh, checks, tangents)   {load_s * 1000:8.0f} ms")
     print(f"  first frame at 512x512 (load + upload)  {first_s * 1000:8.0f} ms")
     print(f"  next frame                              {second_s * 1000:8.0f} ms")

@@ -34,16 +34,18 @@ def main() -> int:
             print(r.stderr, file=sys.stderr)
             return r.returncode
     probe = (
-        "import sys; from shaderbench.cli import main; main(['check', %r]); "
+        f"import sys; from shaderbench.cli import main; main(['check', {args.project!r}]); "
         "print(','.join(m for m in ('trimesh', 'imgui_bundle', 'matplotlib', 'PIL') "
-        "if m in sys.modules))" % args.project
+        "if m in sys.modules))"
     )
     heavy = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
     loaded = heavy.stdout.strip().splitlines()[-1] if heavy.stdout.strip() else ""
     med = statistics.median(times)
     print(f"shaderbench check, cold process, {args.runs} runs")
-    print(f"  median {med * 1000:.0f} ms   min {min(times) * 1000:.0f} ms   "
-          f"max {max(times) * 1000:.0f} ms   (goal <= 500 ms: {'ok' if med <= 0.5 else 'MISSED'})")
+    print(
+        f"  median {med * 1000:.0f} ms   min {min(times) * 1000:.0f} ms   "
+        f"max {max(times) * 1000:.0f} ms   (goal <= 500 ms: {'ok' if med <= 0.5 else 'MISSED'})"
+    )
     print(f"  heavy modules imported by check: {loaded or 'none'}")
     return 0
 

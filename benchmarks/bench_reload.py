@@ -83,11 +83,13 @@ def main() -> int:
             missed += 1
     lat = sorted(latencies)
     med = statistics.median(lat)
-    p95 = lat[min(len(lat) - 1, int(round(0.95 * (len(lat) - 1))))]
+    p95 = lat[min(len(lat) - 1, round(0.95 * (len(lat) - 1)))]
     print(f"hot reload, {args.size}x{args.size}, {args.saves} atomic saves of phong.frag")
-    print(f"  save -> new frame: median {med * 1000:.1f} ms   p95 {p95 * 1000:.1f} ms   "
-          f"missed {missed}   (goal: median <= 40 ms, none missed: "
-          f"{'ok' if med <= 0.040 and not missed else 'MISSED'})")
+    print(
+        f"  save -> new frame: median {med * 1000:.1f} ms   p95 {p95 * 1000:.1f} ms   "
+        f"missed {missed}   (goal: median <= 40 ms, none missed: "
+        f"{'ok' if med <= 0.040 and not missed else 'MISSED'})"
+    )
 
     start_rss = rss_mib()
     missed_long = 0
@@ -98,8 +100,10 @@ def main() -> int:
             missed_long += 1
     took = time.perf_counter() - t0
     end_rss = rss_mib()
-    print(f"  {args.long} saves in a row: {took:.1f} s, missed {missed_long}, "
-          f"resident memory {start_rss:.0f} MiB at the start, {end_rss:.0f} MiB at the end")
+    print(
+        f"  {args.long} saves in a row: {took:.1f} s, missed {missed_long}, "
+        f"resident memory {start_rss:.0f} MiB at the start, {end_rss:.0f} MiB at the end"
+    )
     wb.close()
     shutil.rmtree(tmp, ignore_errors=True)
     return 0

@@ -59,13 +59,19 @@ def main() -> int:
         wb.render(views=TERMS)
     full = (time.perf_counter() - t0) / 5
 
-    print(f"views benchmark: {Path(args.project).name} at {args.size}x{args.size}, "
-          f"median of {args.frames} frames x 3 rounds, wall clock + ctx.finish()")
+    print(
+        f"views benchmark: {Path(args.project).name} at {args.size}x{args.size}, "
+        f"median of {args.frames} frames x 3 rounds, wall clock + ctx.finish()"
+    )
     print(f"  final alone                 {final * 1000:8.2f} ms")
-    print(f"  final + 6 views, one pass   {one * 1000:8.2f} ms   ratio {one / final:5.2f}  "
-          f"(goal <= 2.0: {'ok' if one / final <= 2.0 else 'MISSED'})")
-    print(f"  6 views, 6 separate passes  {separate * 1000:8.2f} ms   ratio {separate / one:5.2f}"
-          f" x the one pass (goal >= 1.8: {'ok' if separate / one >= 1.8 else 'MISSED'})")
+    print(
+        f"  final + 6 views, one pass   {one * 1000:8.2f} ms   ratio {one / final:5.2f}  "
+        f"(goal <= 2.0: {'ok' if one / final <= 2.0 else 'MISSED'})"
+    )
+    print(
+        f"  6 views, 6 separate passes  {separate * 1000:8.2f} ms   ratio {separate / one:5.2f}"
+        f" x the one pass (goal >= 1.8: {'ok' if separate / one >= 1.8 else 'MISSED'})"
+    )
     print(f"  render(views=6) incl. read-back of every view: {full * 1000:.2f} ms")
     wb.close()
     return 0

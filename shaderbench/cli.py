@@ -213,13 +213,14 @@ def cmd_watch(args: argparse.Namespace) -> int:
         w, h = frame.size
         status(f"rendered {w}x{h} in {frame.render_s * 1000:.1f} ms -> {args.output}")
 
+    wb.watch()  # before the first compile: a save made meanwhile is not missed
     if wb.compile():
         names = _view_list(wb, args.views)
         render_and_write()
     else:
         _print_diagnostics(wb.diagnostics, root)
         status("waiting for a good save")
-    wb.watch()
+    wb.watch()  # and now every include the compile found
     status(f"watching {len(wb.watched_files)} files (Ctrl-C to stop)")
     renders = 0
     shown = wb.generation

@@ -912,7 +912,8 @@ class Workbench:
 
     # -- watching ------------------------------------------------------------------------
     def watch(self, on_change: Callable[[], None] | None = None) -> None:
-        """Start watching every file the project depends on (see :meth:`poll`).
+        """Start watching every file the project depends on (see :meth:`poll`); called
+        again, follow the files it depends on now.
 
         ``on_change`` is called from the watcher's thread on each event (the GUI uses it
         to wake its idle loop); it must only do thread-safe things.
@@ -923,6 +924,8 @@ class Workbench:
             watcher = ProjectWatcher(self.watched_files, on_change=on_change)
             watcher.start()
             self._watcher = watcher
+        else:  # already watching: follow the current set (a compile found new includes)
+            self._watcher.watch(self.watched_files)
 
     def poll(self, timeout: float = 0.0) -> ReloadReport | None:
         """Apply the file changes the watcher saw (on this, the GL thread).

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from imagecheck import assert_reasonable_image
 from PIL import Image
 
-from imagecheck import assert_reasonable_image
 from shaderbench.cli import main
 
 pytestmark = pytest.mark.gl
@@ -54,8 +54,11 @@ def test_error_in_included_file_is_reported_there(project, capsys):
         "// shared lighting helpers\nfloat lambert(vec3 n, vec3 l) {\n"
         "    return max(-dot(n, l), 0.0)\n}\n"  # missing ';' on line 3
     )
-    replace_in(project / "phong.frag", "out vec4 frag_color;",
-               '#include "lib/light.glsl"\nout vec4 frag_color;')
+    replace_in(
+        project / "phong.frag",
+        "out vec4 frag_color;",
+        '#include "lib/light.glsl"\nout vec4 frag_color;',
+    )
     assert main(["check", str(project)]) == 1
     err = capsys.readouterr().err
     assert "lib/light.glsl:4:" in err or "lib/light.glsl:3:" in err, err
@@ -63,8 +66,11 @@ def test_error_in_included_file_is_reported_there(project, capsys):
 
 
 def test_check_json(project, capsys):
-    line = replace_in(project / "phong.frag", "float diffuse = max(-dot(N, L), 0.0);",
-                      "float diffuse = max(-dot(N, L), 0.0) * nope;")
+    line = replace_in(
+        project / "phong.frag",
+        "float diffuse = max(-dot(N, L), 0.0);",
+        "float diffuse = max(-dot(N, L), 0.0) * nope;",
+    )
     assert main(["check", str(project), "--json"]) == 1
     data = json.loads(capsys.readouterr().out)
     errors = [d for d in data if d["severity"] == "error"]
@@ -73,8 +79,11 @@ def test_check_json(project, capsys):
 
 
 def test_missing_include_points_at_include_line(project, capsys):
-    line = replace_in(project / "phong.frag", "out vec4 frag_color;",
-                      '#include "missing.glsl"\nout vec4 frag_color;')
+    line = replace_in(
+        project / "phong.frag",
+        "out vec4 frag_color;",
+        '#include "missing.glsl"\nout vec4 frag_color;',
+    )
     assert main(["check", str(project)]) == 1
     err = capsys.readouterr().err
     assert f"phong.frag:{line}:" in err and "missing.glsl" in err and "not found" in err
@@ -124,8 +133,21 @@ def test_render_writes_a_lit_sphere(tmp_path, phong_project):
 def test_render_set_overrides_uniform(tmp_path, phong_project):
     a, b = tmp_path / "a.png", tmp_path / "b.png"
     assert main(["render", str(phong_project), "-o", str(a), "--size", "48x48"]) == 0
-    assert main(["render", str(phong_project), "-o", str(b), "--size", "48x48",
-                 "--set", "u_diffuse_color=0,0.8,0"]) == 0
+    assert (
+        main(
+            [
+                "render",
+                str(phong_project),
+                "-o",
+                str(b),
+                "--size",
+                "48x48",
+                "--set",
+                "u_diffuse_color=0,0.8,0",
+            ]
+        )
+        == 0
+    )
     ia = np.asarray(Image.open(a)).astype(int)
     ib = np.asarray(Image.open(b)).astype(int)
     assert ia[24, 24, 0] > ia[24, 24, 1]  # orange sphere
@@ -142,8 +164,10 @@ def test_render_broken_shader_exits_1_and_writes_nothing(tmp_path, project, caps
 
 def test_render_with_primitive_override(tmp_path, phong_project):
     out = tmp_path / "torus.png"
-    assert main(["render", str(phong_project), "-o", str(out), "--size", "64x64",
-                 "--mesh", "torus"]) == 0
+    assert (
+        main(["render", str(phong_project), "-o", str(out), "--size", "64x64", "--mesh", "torus"])
+        == 0
+    )
     assert_reasonable_image(np.asarray(Image.open(out)), min_colors=3)
 
 

@@ -27,8 +27,21 @@ def dominant(pixels) -> int:
 
 def render_house_with(mesh, tmp_path, phong_project_dir) -> np.ndarray:
     out = tmp_path / "out.png"
-    assert main(["render", str(phong_project_dir), "--mesh", str(mesh), "--size", "96x80",
-                 "-o", str(out)]) == 0
+    assert (
+        main(
+            [
+                "render",
+                str(phong_project_dir),
+                "--mesh",
+                str(mesh),
+                "--size",
+                "96x80",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     px = covered_pixels(out)
     assert len(px) > 300, "the mesh is not framed into view"
     return px
@@ -76,8 +89,7 @@ def test_tiny_and_huge_models_are_framed(tmp_path, gl_context, house_project, wi
     (tmp_path / "house.obj").write_text("\n".join(scaled) + "\n")
     for f in ("house.mtl", "house_diffuse.png"):
         (tmp_path / f).write_bytes((house_project / f).read_bytes())
-    with Workbench(house_project, ctx=gl_context, mesh=tmp_path / "house.obj",
-                   size=(64, 48)) as wb:
+    with Workbench(house_project, ctx=gl_context, mesh=tmp_path / "house.obj", size=(64, 48)) as wb:
         frame = wb.render()
     img = frame.rgba8[..., :3].astype(float) / 255
     covered = np.abs(img - np.array([0.55, 0.68, 0.82])).sum(axis=-1) > 0.06

@@ -132,9 +132,12 @@ def test_include_change_recompiles(wb, project):
     (project / "lib").mkdir()
     inc = project / "lib" / "tone.glsl"
     inc.write_text("float tone(float x) { return x; }\n")
-    text = (project / "phong.frag").read_text().replace(
-        "out vec4 frag_color;", '#include "lib/tone.glsl"\nout vec4 frag_color;'
-    ).replace(TAIL, "    frag_color = vec4(vec3(tone(0.2)), 1.0);")
+    text = (
+        (project / "phong.frag")
+        .read_text()
+        .replace("out vec4 frag_color;", '#include "lib/tone.glsl"\nout vec4 frag_color;')
+        .replace(TAIL, "    frag_color = vec4(vec3(tone(0.2)), 1.0);")
+    )
     atomic_write(project / "phong.frag", text)
     wait_reload(wb)
     assert centre(wb) == pytest.approx(0.2, abs=1e-6)

@@ -83,18 +83,29 @@ def test_gpu_matches_float64_reference(tmp_path, gl_context, phong_project):
     proj = tmp_path / "phong"
     shutil.copytree(phong_project, proj)
     with (proj / "shaderbench.toml").open("a") as f:
-        f.write('\n[[views]]\nname = "n_in"\nexpr = "v_normal"\n'
-                '\n[[views]]\nname = "p_in"\nexpr = "v_world_pos"\n')
+        f.write(
+            '\n[[views]]\nname = "n_in"\nexpr = "v_normal"\n'
+            '\n[[views]]\nname = "p_in"\nexpr = "v_world_pos"\n'
+        )
     wb = Workbench(proj, ctx=gl_context, size=(160, 160))
     frame = wb.render(views=["n_in", "p_in"])
     covered = ~not_reached_mask(frame.views["n_in"])
     mask = interior(covered)
     assert mask.sum() > 8000
-    ref = phong(frame.views["n_in"][..., :3], frame.views["p_in"][..., :3],
-                wb.camera.position, wb.uniform_values())
+    ref = phong(
+        frame.views["n_in"][..., :3],
+        frame.views["p_in"][..., :3],
+        wb.camera.position,
+        wb.uniform_values(),
+    )
     expected = np.clip(ref["color"], 0, 1)
-    assert_images_close(np.clip(frame.final[..., :3], 0, 1), expected, atol=1 / 255, mask=mask,
-                        name="phong_vs_reference")
+    assert_images_close(
+        np.clip(frame.final[..., :3], 0, 1),
+        expected,
+        atol=1 / 255,
+        mask=mask,
+        name="phong_vs_reference",
+    )
     # and as 8-bit output: at most one step per channel
     out8 = frame.rgba8[..., :3].astype(int)
     ref8 = (np.nan_to_num(expected) * 255 + 0.5).astype(int)
@@ -133,10 +144,12 @@ def test_inspect_matches_raw_views(phong_frame):
     by_name = {r.variable: r for r in rows}
     for name in TERMS:
         n = len(by_name[name].value)
-        np.testing.assert_array_equal(np.array(by_name[name].value, np.float32),
-                                      frame.views[name][y, x, :n])
-    np.testing.assert_array_equal(np.array(by_name["frag_color"].value, np.float32),
-                                  frame.final[y, x])
+        np.testing.assert_array_equal(
+            np.array(by_name[name].value, np.float32), frame.views[name][y, x, :n]
+        )
+    np.testing.assert_array_equal(
+        np.array(by_name["frag_color"].value, np.float32), frame.final[y, x]
+    )
     assert all(r.value is None for r in wb.inspect(0, 0)[:-1])  # background: not reached
     with pytest.raises(ViewError, match="outside"):
         wb.inspect(SIZE[0], 0)
@@ -146,9 +159,11 @@ def test_manifest_views_rename_and_expressions(tmp_path, gl_context, phong_proje
     proj = tmp_path / "phong"
     shutil.copytree(phong_project, proj)
     with (proj / "shaderbench.toml").open("a") as f:
-        f.write('\n[[views]]\nname = "normal"\nsource = "N"\n'
-                '\n[[views]]\nname = "NdotL"\nexpr = "dot(N, L)"\nmapping = "heat"\n'
-                "range = [-1.0, 1.0]\n")
+        f.write(
+            '\n[[views]]\nname = "normal"\nsource = "N"\n'
+            '\n[[views]]\nname = "NdotL"\nexpr = "dot(N, L)"\nmapping = "heat"\n'
+            "range = [-1.0, 1.0]\n"
+        )
     wb = Workbench(proj, ctx=gl_context, size=(32, 32))
     assert wb.view_names() == ["final", "normal", "NdotL"]
     frame = wb.render(views=["normal", "NdotL"])
@@ -191,14 +206,31 @@ def test_display_signed_unit_heat_and_overlays():
 # -- CLI ----------------------------------------------------------------------------------
 def test_cli_contact_sheet_out_dir_and_raw(tmp_path, phong_project):
     sheet, out_dir, raw = tmp_path / "sheet.png", tmp_path / "views", tmp_path / "v.npz"
-    assert main(["render", str(phong_project), "--size", "64x64", "--views",
-                 "N,L,R,diffuse,specular", "-o", str(sheet), "--out-dir", str(out_dir),
-                 "--raw", str(raw)]) == 0
+    assert (
+        main(
+            [
+                "render",
+                str(phong_project),
+                "--size",
+                "64x64",
+                "--views",
+                "N,L,R,diffuse,specular",
+                "-o",
+                str(sheet),
+                "--out-dir",
+                str(out_dir),
+                "--raw",
+                str(raw),
+            ]
+        )
+        == 0
+    )
     img = np.asarray(Image.open(sheet))
     assert img.shape[0] > 300 and img.shape[1] > 600  # six labelled tiles
     assert_reasonable_image(img)
     assert sorted(p.name for p in out_dir.iterdir()) == sorted(
-        f"{n}.png" for n in ["final", "N", "L", "R", "diffuse", "specular"])
+        f"{n}.png" for n in ["final", "N", "L", "R", "diffuse", "specular"]
+    )
     data = np.load(raw)
     assert sorted(data.files) == sorted(["final", "N", "L", "R", "diffuse", "specular"])
     assert data["N"].shape == (64, 64, 4) and data["N"].dtype == np.float32
@@ -211,15 +243,18 @@ def test_cli_contact_sheet_out_dir_and_raw(tmp_path, phong_project):
 
 def test_cli_views_all(tmp_path, phong_project, capsys):
     out = tmp_path / "all.png"
-    assert main(["render", str(phong_project), "--size", "32x32", "--views", "all",
-                 "-o", str(out)]) == 0
+    assert (
+        main(["render", str(phong_project), "--size", "32x32", "--views", "all", "-o", str(out)])
+        == 0
+    )
     assert "7 views... " not in capsys.readouterr().err
     assert out.exists()
 
 
 def test_cli_unknown_view_is_an_error(tmp_path, phong_project, capsys):
-    assert main(["render", str(phong_project), "--views", "N,Q", "-o",
-                 str(tmp_path / "x.png")]) == 1
+    assert (
+        main(["render", str(phong_project), "--views", "N,Q", "-o", str(tmp_path / "x.png")]) == 1
+    )
     assert "unknown view 'Q'" in capsys.readouterr().err
 
 

@@ -21,14 +21,19 @@ uniform float u_shininess;
 
 out vec4 frag_color;
 
+// Guards (`shaderbench stress`): nonzero() keeps normalize() off a zero vector.
+vec3 nonzero(vec3 v, vec3 fallback) { return dot(v, v) > 1e-20 ? v : fallback; }
+
 void main() {
-    vec3 N = normalize(v_normal);
-    vec3 L = normalize(u_light_dir);
-    vec3 V = normalize(u_camera_pos - v_world_pos);
+    vec3 N = normalize(nonzero(v_normal, vec3(0.0, 0.0, 1.0)));
+    vec3 L = normalize(nonzero(u_light_dir, vec3(0.0, -1.0, 0.0)));
+    vec3 V = normalize(nonzero(u_camera_pos - v_world_pos, N));
     vec3 R = reflect(L, N);
     vec3 albedo = texture(u_diffuse_map, v_uv).rgb;
     float diffuse = max(-dot(N, L), 0.0);
-    float specular = diffuse > 0.0 ? pow(max(dot(V, R), 0.0), u_shininess) : 0.0;
+    float specular = diffuse > 0.0
+                   ? (u_shininess > 0.0 ? pow(max(dot(V, R), 0.0), u_shininess) : 1.0)
+                   : 0.0;
     vec3 color = u_ambient_color * albedo
                + u_kd * albedo * u_light_color * diffuse
                + u_ks * u_light_color * specular;

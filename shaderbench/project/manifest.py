@@ -795,7 +795,7 @@ def _parse_name(v: Any, k: str, root: Path) -> str:
 def _parse_reference(v: Any, k: str, root: Path) -> str:
     name = _expect_str(v, k, 'the name of a float64 reference model, e.g. reference = "phong"')
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
-        raise _BadValueError(k, f"expected a model name like \"phong\", found {_show(name)}")
+        raise _BadValueError(k, f'expected a model name like "phong", found {_show(name)}')
     return name
 
 
