@@ -63,7 +63,7 @@ def run_gui(
     size: tuple[int, int] | None = None,
     uniforms: Mapping[str, Any] | None = None,
     window_size: tuple[int, int] = (1600, 1000),
-    fps_idle: float = 1.0,
+    fps_idle: float = 0.5,
 ) -> int:
     """Open the workbench window on ``project`` and return the exit code (0) when closed.
 

@@ -147,7 +147,7 @@ class AppState:
     mesh: str | Path | None = None
     size: tuple[int, int] | None = None
     uniforms: dict[str, Any] = field(default_factory=dict)
-    fps_idle: float = 1.0
+    fps_idle: float = 0.5
 
     wb: Workbench | None = None
     ctx: Any = None  # moderngl.Context of the window (post_init)
