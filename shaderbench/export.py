@@ -31,16 +31,14 @@ import datetime
 import hashlib
 import io
 import json
-import os
 import re
-import stat
-import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import TYPE_CHECKING, Any
 
 from shaderbench.errors import ExportError, ShaderCompileError
+from shaderbench.fileio import write_atomic
 from shaderbench.glsl.diagnostics import Diagnostic, RawDiagnostic, map_raw
 from shaderbench.glsl.linemap import LineMap, SourceLocation
 from shaderbench.glsl.logparse import parse_log, split_moderngl_error
@@ -839,33 +837,6 @@ def _inside(target: Path, name: str) -> Path:
     return path
 
 
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write through a temporary file in the same folder, then ``os.replace``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        try:
-            mode = stat.S_IMODE(path.stat().st_mode)
-        except OSError:  # a new file: what open() would give it (mkstemp makes 0600)
-            mode = 0o666 & ~_umask()
-        with contextlib.suppress(OSError):
-            os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def _backup_name(target: Path, name: str, now: datetime.datetime) -> str:
     stamp = now.strftime("%Y%m%d-%H%M%S")
     candidate = f"{name}.bak-{stamp}"
@@ -1043,9 +1014,9 @@ def write_export(
     for f, path, backup in plan:
         try:
             if backup is not None:
-                _write_atomic(_inside(target, backup), path.read_bytes())
+                write_atomic(_inside(target, backup), path.read_bytes())
                 report.written.append(backup)
-            _write_atomic(path, f.data)
+            write_atomic(path, f.data)
         except OSError as exc:
             error, failed = exc, path
             break
@@ -1054,14 +1025,14 @@ def write_export(
     if error is not None:
         # Record what was written, so that a re-export does not take it for a hand edit.
         with contextlib.suppress(OSError):
-            _write_atomic(record_path, _record_text(bundle, done, sources))
+            write_atomic(record_path, _record_text(bundle, done, sources))
         raise ExportError(f"{failed}: cannot write: {error}")
     try:
         if not record_path.exists() or record_path.read_bytes() != record:
             if record_backup is not None:
-                _write_atomic(_inside(target, record_backup), record_path.read_bytes())
+                write_atomic(_inside(target, record_backup), record_path.read_bytes())
                 report.written.append(record_backup)
-            _write_atomic(record_path, record)
+            write_atomic(record_path, record)
             report.written.append(EXPORT_MANIFEST)
     except OSError as exc:
         raise ExportError(f"{record_path}: cannot write: {exc}") from None

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from pathlib import Path
 
 import numpy as np
+
+from shaderbench.fileio import write_atomic
 
 __all__ = ["contact_sheet", "write_png"]
 
@@ -20,14 +21,9 @@ def write_png(path: Path | str, rgba8: np.ndarray) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
     arr = np.ascontiguousarray(rgba8, dtype=np.uint8)
     mode = "RGBA" if arr.shape[-1] == 4 else "RGB"
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            Image.fromarray(arr, mode).save(f, format="PNG")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    buf = io.BytesIO()
+    Image.fromarray(arr, mode).save(buf, format="PNG")
+    write_atomic(path, buf.getvalue())
 
 
 def contact_sheet(

@@ -35,6 +35,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from shaderbench.errors import ProjectError
+from shaderbench.fileio import write_atomic
 
 __all__ = [
     "MANIFEST_KEYS",
@@ -1233,27 +1234,6 @@ def _same(old: object, new: object) -> bool:
     return isinstance(old, bool) == isinstance(new, bool) and old == new
 
 
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder + os.replace."""
-    import contextlib
-    import stat
-    import tempfile
-
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        with contextlib.suppress(OSError):
-            os.chmod(tmp, stat.S_IMODE(path.stat().st_mode))
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def save_uniform_values(manifest_path: Path | str, values: Mapping[str, object]) -> Manifest:
     """Write new uniform ``values`` into the manifest and return the re-loaded Manifest.
 
@@ -1289,7 +1269,7 @@ def save_uniform_values(manifest_path: Path | str, values: Mapping[str, object])
         return current  # nothing changed: leave the file (and its mtime) alone
     manifest = _parse_text(new_text, path, display)  # e.g. a value outside [min, max]
     try:
-        _write_atomic(path, bom + new_text.encode("utf-8"))
+        write_atomic(path, bom + new_text.encode("utf-8"))
     except OSError as exc:
         raise ProjectError(f"{display}: cannot write: {exc}", file=str(path)) from None
     return manifest
