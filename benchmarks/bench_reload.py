@@ -92,17 +92,24 @@ def main() -> int:
     )
 
     start_rss = rss_mib()
+    checkpoints = []
     missed_long = 0
     t0 = time.perf_counter()
     for i in range(args.long):
         value = save(args.saves + i)
         if not until_frame(value):
             missed_long += 1
+        if (i + 1) % max(1, args.long // 4) == 0:
+            checkpoints.append(f"{i + 1}: {rss_mib():.0f}")
     took = time.perf_counter() - t0
     end_rss = rss_mib()
     print(
-        f"  {args.long} saves in a row: {took:.1f} s, missed {missed_long}, "
-        f"resident memory {start_rss:.0f} MiB at the start, {end_rss:.0f} MiB at the end"
+        f"  {args.long} saves in a row: {took:.1f} s, missed {missed_long}, resident memory "
+        f"{start_rss:.0f} MiB at the start, {end_rss:.0f} MiB at the end"
+    )
+    print(
+        f"  resident memory (MiB) after N saves: {', '.join(checkpoints)} (the program "
+        f"cache keeps at most {wb.cache.capacity} programs, so memory levels off)"
     )
     wb.close()
     shutil.rmtree(tmp, ignore_errors=True)
