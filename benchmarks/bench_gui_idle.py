@@ -78,7 +78,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--settle", type=float, default=5.0, help="seconds without input first")
     parser.add_argument("--seconds", type=float, default=10.0, help="seconds measured")
     parser.add_argument("--size", default="1600x1000", help="window size WxH")
-    parser.add_argument("--fps-idle", type=float, default=0.5, help="idle frame rate (the workbench default)")
+    parser.add_argument(
+        "--fps-idle", type=float, default=0.5, help="idle frame rate (the workbench default)"
+    )
     args = parser.parse_args(argv)
     if not sys.platform.startswith("linux"):
         print("bench_gui_idle: needs Linux (/proc)", file=sys.stderr)

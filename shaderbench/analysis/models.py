@@ -129,19 +129,15 @@ def blinn_phong(
     ``H = normalize(V - L)``, ``specular = pow(max(N.H, 0), max(shininess, 1))`` where
     ``diffuse > 0``; otherwise the Phong equation of DESIGN.md.
     """
+    from shaderbench.analysis.reference import phong_color  # reference.py registers us
+
     with np.errstate(under="ignore"):
         u, N, L, V, H = _setup(normals, positions, camera_pos, uniforms, dtype)
         diffuse = np.maximum(-_dot(N, L), 0)
         NdotH = np.maximum(_dot(N, H), 0)
         shininess = np.maximum(u["u_shininess"], 1)
         specular = np.where(diffuse > 0, NdotH**shininess, 0).astype(dtype, copy=False)
-        cd = _base_color(u, diffuse_color, dtype)
-        cl = u["u_light_color"]
-        color = (
-            u["u_ambient_color"] * cd
-            + u["u_kd"] * cd * cl * diffuse[..., None]
-            + u["u_ks"] * cl * specular[..., None]
-        )
+        color = phong_color(u, _base_color(u, diffuse_color, dtype), diffuse, specular)
     return {
         "N": N,
         "L": L,

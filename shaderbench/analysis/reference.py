@@ -29,6 +29,21 @@ def reflect(incident: np.ndarray, normal: np.ndarray) -> np.ndarray:
     return incident - 2.0 * d * normal
 
 
+def phong_color(
+    u: Mapping[str, np.ndarray], cd: np.ndarray, diffuse: np.ndarray, specular: np.ndarray
+) -> np.ndarray:
+    """The seed's colour sum: ``ambient * Cd + Kd * Cd * Cl * diffuse + Ks * Cl * specular``.
+
+    ``cd`` (..., 3) or (3,); ``diffuse``, ``specular`` (...,); returns (..., 3).
+    """
+    cl = u["u_light_color"]
+    return (
+        u["u_ambient_color"] * cd
+        + u["u_kd"] * cd * cl * diffuse[..., None]
+        + u["u_ks"] * cl * specular[..., None]
+    )
+
+
 def phong(
     normals: np.ndarray,
     positions: np.ndarray,
@@ -51,12 +66,7 @@ def phong(
     with np.errstate(divide="ignore", invalid="ignore", under="ignore"):
         specular = np.where(diffuse > 0.0, vr ** u["u_shininess"], 0.0)
     cd = u["u_diffuse_color"] if diffuse_color is None else np.asarray(diffuse_color, np.float64)
-    cl = u["u_light_color"]
-    color = (
-        u["u_ambient_color"] * cd
-        + u["u_kd"] * cd * cl * diffuse[..., None]
-        + u["u_ks"] * cl * specular[..., None]
-    )
+    color = phong_color(u, cd, diffuse, specular)
     return {
         "N": N,
         "L": L,
