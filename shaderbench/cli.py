@@ -55,6 +55,16 @@ def _assignment(text: str) -> tuple[str, Any]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return n
+
+
 def _project(text: str) -> Path:
     return Path(text)
 
@@ -131,14 +141,62 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def _view_list(wb: Workbench, spec: str | None) -> list[str]:
+    """The views ``--views`` names (deduplicated, in order); unknown names are usage errors."""
+    from shaderbench.workbench import ViewError
+
     if spec is None:
         return []
     if spec.strip() == "all":
         return wb.view_names()
-    names = [n.strip() for n in spec.split(",") if n.strip()]
+    names = list(dict.fromkeys(n.strip() for n in spec.split(",") if n.strip()))
+    if not names:
+        raise _UsageError(f"--views {spec!r} names no view (try --views all)")
     for n in names:
-        wb.view(n)  # an unknown name is an error before anything renders
+        try:
+            wb.view(n)  # an unknown name is an error before anything renders
+        except ViewError as exc:
+            raise _UsageError(f"--views: {exc}") from None
     return names
+
+
+def _output_file(
+    path: Path,
+    wb: Workbench | None = None,
+    suffix: str | None = None,
+    magic: bytes | None = b"\x89PNG",
+) -> Path:
+    """Check an output file path before any work: not a folder, not a device, not one of
+    the project's own files, and an existing file only if it holds the same format
+    (``magic``: its first bytes). ``suffix`` is required (``.npz``)."""
+    if not str(path) or str(path) == "-":
+        raise _UsageError(f"{str(path)!r} is not a file name to write")
+    if suffix is not None and path.suffix.lower() != suffix:
+        raise _UsageError(f"{path}: expected a {suffix} file name")
+    if path.is_dir():
+        raise _UsageError(f"{path} is a folder; give a file name to write")
+    if path.exists() and not path.is_file():
+        raise _UsageError(f"{path} exists and is not a regular file; refusing to replace it")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise _UsageError(f"{path}: {parent} is not a folder")
+            break
+    if wb is not None and path.resolve() in wb.watched_files:
+        raise _UsageError(f"{path} is one of the project's own files; refusing to overwrite it")
+    if magic is not None and path.is_file() and path.stat().st_size:
+        with path.open("rb") as f:
+            if f.read(len(magic)) != magic:
+                kind = "PNG" if magic.endswith(b"PNG") else f"{path.suffix} file"
+                raise _UsageError(f"{path} exists and is not a {kind}; refusing to overwrite it")
+    return path
+
+
+def _output_dir(path: Path) -> Path:
+    if not str(path):
+        raise _UsageError("an empty folder name")
+    if path.exists() and not path.is_dir():
+        raise _UsageError(f"{path} exists and is not a folder")
+    return path
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -149,6 +207,12 @@ def cmd_render(args: argparse.Namespace) -> int:
         _print_diagnostics(wb.diagnostics, Path.cwd())
         return 1
     names = _view_list(wb, args.views)
+    if args.output is not None:
+        _output_file(args.output, wb)
+    if args.raw is not None:
+        _output_file(args.raw, wb, suffix=".npz", magic=b"PK")
+    if args.out_dir is not None:
+        _output_dir(args.out_dir)
     frame = wb.render(views=names)
     _print_diagnostics(wb.all_diagnostics(), Path.cwd())
     wrote = []
@@ -168,12 +232,17 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.out_dir is not None:
         wrote.extend(_write_view_pngs(wb, frame, names, args.out_dir))
     if args.raw is not None:
+        import io
+
         import numpy as np
 
+        from shaderbench.fileio import write_atomic
+
         arrays = {"final": frame.final, **frame.views}
-        if args.raw.parent:
-            args.raw.parent.mkdir(parents=True, exist_ok=True)
-        np.savez(args.raw, **{k.replace("#", "_"): v for k, v in arrays.items()})
+        args.raw.parent.mkdir(parents=True, exist_ok=True)
+        buf = io.BytesIO()
+        np.savez(buf, **{k.replace("#", "_"): v for k, v in arrays.items()})
+        write_atomic(args.raw, buf.getvalue())
         wrote.append(str(args.raw))
     w, h = frame.size
     passes = f", {len(names)} views in {frame.passes} pass{'es' if frame.passes > 1 else ''}"
@@ -207,11 +276,24 @@ def cmd_watch(args: argparse.Namespace) -> int:
     def status(what: str) -> None:
         print(f"{time.strftime('%H:%M:%S')} {what}", file=sys.stderr, flush=True)
 
-    def render_and_write() -> None:
-        frame = wb.render(views=names)
-        _write_view_pngs(wb, frame, names, args.output)
+    _output_dir(args.output)
+
+    def render_and_write() -> bool:
+        """Render and write; a broken mesh, texture or output folder is reported and the
+        loop goes on (the last good images stay)."""
+        try:
+            frame = wb.render(views=names)
+            _write_view_pngs(wb, frame, names, args.output)
+        except ShaderCompileError as exc:
+            _print_diagnostics(exc.diagnostics, root)
+            return False
+        except (ShaderbenchError, OSError) as exc:
+            _error(str(exc))
+            status("the last good image stays")
+            return False
         w, h = frame.size
         status(f"rendered {w}x{h} in {frame.render_s * 1000:.1f} ms -> {args.output}")
+        return True
 
     wb.watch()  # before the first compile: a save made meanwhile is not missed
     if wb.compile():
@@ -240,9 +322,9 @@ def cmd_watch(args: argparse.Namespace) -> int:
                 continue
             if args.views and not names:
                 names = _view_list(wb, args.views)
-            render_and_write()
             shown = wb.generation
-            renders += 1
+            if render_and_write():
+                renders += 1
     except KeyboardInterrupt:
         status("stopped")
     return 0
@@ -267,8 +349,14 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     if not wb.compile():
         _print_diagnostics(wb.diagnostics, Path.cwd())
         return 1
+    w, h = wb.size
+    if not (0 <= args.x < w and 0 <= args.y < h):
+        raise _UsageError(f"pixel ({args.x}, {args.y}) is outside the {w}x{h} image")
     rows = wb.inspect(args.x, args.y)
     root = Path.cwd()
+    problems = [d for d in wb.all_diagnostics() if d.is_error]
+    _print_diagnostics(problems, root)
+    covered = any(r.value is not None for r in rows[:-1]) or len(rows) == 1
     if args.json:
         import json
 
@@ -277,10 +365,12 @@ def cmd_inspect(args: argparse.Namespace) -> int:
             "size": list(wb.size),
             "statements": [r.to_dict(root) for r in rows],
         }
+        data["covered"] = covered
         print(json.dumps(data, indent=2))
-        return 0
-    w, h = wb.size
+        return 1 if problems else 0
     print(f"pixel ({args.x}, {args.y}) of {w}x{h}, from the top-left")
+    if not covered:
+        print("  no fragment covers this pixel: nothing ran there, the output is the background")
     for r in rows:
         where = "output"
         if r.file is not None:
@@ -289,7 +379,7 @@ def cmd_inspect(args: argparse.Namespace) -> int:
             f"  {where:<30} {r.glsl_type:<6} {r.variable:<10} = {_format_value(r.value)}"
             f"    // {r.text}"
         )
-    return 0
+    return 1 if problems else 0
 
 
 def _relative(path: Path, root: Path) -> str:
@@ -346,7 +436,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_map_log(args: argparse.Namespace) -> int:
-    from shaderbench.export import AmbiguousLogError, map_log
+    from shaderbench.export import ExportUsageError, NoDriverMessagesError, decode_log, map_log
+    from shaderbench.glsl.diagnostics import Diagnostic, diagnostics_to_json
     from shaderbench.project import load_manifest
 
     manifest = load_manifest(args.project)
@@ -357,28 +448,37 @@ def cmd_map_log(args: argparse.Namespace) -> int:
     else:
         _error(f"{manifest.path} has no [export] table: give the export folder with --to DIR")
         return 2
-    if args.logfile == "-":
-        log = sys.stdin.read()
-    else:
-        try:
-            log = Path(args.logfile).read_text(encoding="utf-8", errors="replace")
-        except OSError as exc:
-            _error(f"{args.logfile}: cannot read the log: {exc.strerror}")
-            return 2
+    name = "stdin" if args.logfile == "-" else args.logfile
+    try:
+        if args.logfile == "-":
+            data = getattr(sys.stdin, "buffer", sys.stdin).read()
+        else:
+            data = Path(args.logfile).read_bytes()
+    except OSError as exc:
+        _error(f"{name}: cannot read the log: {exc.strerror}")
+        return 2
     try:
         diagnostics = map_log(
-            log,
+            decode_log(data, name),
             project_root=manifest.root,
             target=target,
             stage=args.stage,
             inserted_lines=args.inserted_lines,
+            project=manifest.name,
+            log_name=name,
         )
-    except AmbiguousLogError as exc:
+    except ExportUsageError as exc:
         _error(str(exc))
         return 2
+    except NoDriverMessagesError as exc:  # most likely the wrong file: a note, not an error
+        note = [Diagnostic("note", str(exc))]
+        if args.json:
+            print(diagnostics_to_json(note, None))
+        else:
+            _print_diagnostics(note, None)
+            print("\n".join(exc.excerpt()), file=sys.stderr)
+        return 1
     if args.json:
-        from shaderbench.glsl.diagnostics import diagnostics_to_json
-
         print(diagnostics_to_json(diagnostics, Path.cwd()))
     else:
         _print_diagnostics(diagnostics, Path.cwd())
@@ -410,6 +510,7 @@ def cmd_new(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     from shaderbench.compare import compare_projects, comparison_sheet
 
+    _output_file(args.output)
     results = compare_projects(args.projects, size=args.size, mesh=args.mesh)
     _write_png(args.output, comparison_sheet(results))
     first = results[0]
@@ -464,7 +565,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             metric=args.metric,
             progress=advance,
         )
-    out_dir = args.out if args.out is not None else Path("out") / "bench" / name
+    out_dir = _output_dir(args.out if args.out is not None else Path("out") / "bench" / name)
     paths = write_outputs(result, out_dir)
     if args.json:
         import json
@@ -638,7 +739,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--views", metavar="N,L,...|all", help="views to write too")
     p.add_argument(
-        "--count", type=int, metavar="N", help="stop after N re-renders (default: run until Ctrl-C)"
+        "--count",
+        type=_positive_int,
+        metavar="N",
+        help="stop after N re-renders (default: run until Ctrl-C)",
     )
     scene_args(p)
     p.set_defaults(func=cmd_watch)
@@ -849,6 +953,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except ShaderbenchError as exc:
         _error(str(exc))
+        return 1
+    except MemoryError:
+        _error("out of memory: try a smaller --size or fewer --views")
+        return 1
+    except OSError as exc:  # a path the user gave: not writable, not a folder, ...
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        _error(f"{where}{exc.strerror or exc}")
         return 1
     except KeyboardInterrupt:
         print(file=sys.stderr)

@@ -13,6 +13,7 @@ __all__ = [
     "ExportError",
     "MeshError",
     "ProjectError",
+    "RenderError",
     "ShaderCompileError",
     "ShaderbenchError",
     "TextureError",
@@ -54,6 +55,10 @@ class TextureError(ShaderbenchError):
 
 class ContextError(ShaderbenchError):
     """No usable OpenGL context could be created."""
+
+
+class RenderError(ShaderbenchError):
+    """A render could not be done: its targets do not fit in memory, the driver refused."""
 
 
 class ExportError(ShaderbenchError):

@@ -60,9 +60,12 @@ __all__ = [
     "ExportFile",
     "ExportReport",
     "ExportSettings",
+    "ExportUsageError",
     "FileAction",
+    "NoDriverMessagesError",
     "build_export",
     "check_export_name",
+    "decode_log",
     "export_project",
     "export_settings",
     "map_log",
@@ -118,8 +121,33 @@ _VERSION_LINE = re.compile(r"^\s*#\s*version\s+(\d+)\s*(\w+)?")
 _INCLUDE_LINE = re.compile(r"^\s*#\s*include\b", re.MULTILINE)
 
 
-class AmbiguousLogError(ExportError):
+class ExportUsageError(ExportError):
+    """The command was pointed at the wrong thing: a folder that holds no export, an export
+    of another project, a file that is not a text log. A usage error (exit 2), not a
+    problem of the project."""
+
+
+class AmbiguousLogError(ExportUsageError):
     """A driver log names no file and nothing else tells which exported shader it is about."""
+
+
+class NoDriverMessagesError(ExportError):
+    """No line of a (non-empty) log is a driver message: most likely the wrong file.
+
+    ``log`` is the log's text as :func:`map_log` read it (control characters escaped).
+    """
+
+    def __init__(self, message: str, log: str) -> None:
+        super().__init__(message)
+        self.log = log
+
+    def excerpt(self, max_lines: int = 20) -> list[str]:
+        """The log's first ``max_lines`` lines, indented for printing under the message."""
+        lines = self.log.strip("\n").split("\n")
+        out = [f"  | {line}".rstrip() for line in lines[:max_lines]]
+        if len(lines) > max_lines:
+            out.append(f"  | ... ({len(lines) - max_lines} more lines)")
+        return out
 
 
 # --------------------------------------------------------------------------- settings
@@ -848,14 +876,22 @@ def _backup_name(target: Path, name: str, now: datetime.datetime) -> str:
 
 
 def read_export_record(target: Path) -> dict[str, Any]:
-    """The parsed ``.shaderbench-export.json`` of ``target``; ExportError if missing or bad."""
-    path = Path(target) / EXPORT_MANIFEST
+    """The parsed ``.shaderbench-export.json`` of ``target``.
+
+    Raises :class:`ExportUsageError` when ``target`` is no folder or holds no record, and
+    ExportError when the record cannot be read or is not one.
+    """
+    target = Path(target)
+    path = target / EXPORT_MANIFEST
+    hint = "run shaderbench export first, or give the export folder with --to DIR"
+    if not target.is_dir():
+        what = "is not a folder" if target.exists() else "no such folder"
+        raise ExportUsageError(f"{target}: {what}, so it holds no shaderbench export ({hint})")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ExportError(
-            f"{path}: no such file: {target} holds no shaderbench export "
-            "(run shaderbench export first, or give the export folder with --to)"
+        raise ExportUsageError(
+            f"{target} holds no shaderbench export (no {EXPORT_MANIFEST} in it; {hint})"
         ) from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ExportError(f"{path}: not a readable shaderbench export record: {exc}") from None
@@ -1058,6 +1094,94 @@ def export_project(
 
 # --------------------------------------------------------------------------- map-log
 
+#: The log formats :func:`~shaderbench.glsl.logparse.parse_log` reads, for messages.
+LOG_FORMATS = "Mesa, NVIDIA, AMD/Intel/Apple, glslang"
+# Characters never printed as they are: C0/C1 controls (ESC starts terminal sequences) but
+# tab and newline, DEL, Unicode line/paragraph separators and bidirectional controls.
+# Terminal escape sequences (colour) of a logger's output: formatting, dropped.
+_CSI = re.compile(r"\x1b\[[0-?]*[ -/]*[@-~]")
+_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028-\u202e\u2066-\u2069]")
+# What counts against a log being text: NULs, undecodable bytes and controls that text
+# does not hold (tab, newlines, form feed and ESC of coloured output are fine).
+_NOT_TEXT = re.compile("[\x00-\x08\x0e-\x1a\x1c-\x1f\x7f\ufffd]")
+_NOT_TEXT_SHARE = 0.1
+_BOMS = (
+    (b"\xef\xbb\xbf", "utf-8-sig"),
+    (b"\xff\xfe", "utf-16"),  # PowerShell 5's "> log.txt" writes UTF-16 LE
+    (b"\xfe\xff", "utf-16"),
+)
+
+
+def _escape_controls(text: str) -> str:
+    """``text`` with ``\\r\\n`` and ``\\r`` made ``\\n``, terminal colour sequences dropped and
+    every other control character written as an escape (``\\x1b``, ``\\u202e``), so it is
+    safe to print on a terminal."""
+    text = _CSI.sub("", text.replace("\r\n", "\n").replace("\r", "\n"))
+    return _CONTROL.sub(
+        lambda m: (
+            f"\\x{ord(m.group()):02x}" if ord(m.group()) < 0x100 else f"\\u{ord(m.group()):04x}"
+        ),
+        text,
+    )
+
+
+def decode_log(data: bytes | str, name: str = "the log") -> str:
+    """The text of a driver log read from a file or stdin, for :func:`map_log`.
+
+    Bytes are read as UTF-8 (UTF-16 too when a byte-order mark says so) with undecodable
+    bytes replaced; NULs at the end (a C buffer written whole) are dropped. Raises
+    :class:`ExportUsageError` "``name`` does not look like a text log" when it holds a NUL
+    or more than a tenth of it is undecodable bytes or control characters.
+    """
+    if isinstance(data, bytes):
+        encoding = next((enc for bom, enc in _BOMS if data.startswith(bom)), "utf-8")
+        text = data.decode(encoding, errors="replace")  # the codec drops its BOM
+    else:
+        text = data
+    text = text.rstrip("\x00")
+    bad = len(_NOT_TEXT.findall(text))
+    if "\x00" in text or bad > _NOT_TEXT_SHARE * len(text):
+        why = (
+            "it holds NUL bytes"
+            if "\x00" in text
+            else f"{bad} of its {len(text)} characters are not text"
+        )
+        raise ExportUsageError(
+            f"{_escape_controls(name)} does not look like a text log ({why}): give the text "
+            "the driver printed (its shader or program info log)"
+        )
+    return text
+
+
+def _no_message_found(raws: Sequence[RawDiagnostic], text: str) -> bool:
+    """True when :func:`parse_log` recognised no line of ``text``: it then returns, as
+    documented, the whole log as one unlocated error. A recognised message never spans
+    lines and never equals its whole line (the vendor prefix is taken off)."""
+    if len(raws) != 1:
+        return False
+    raw = raws[0]
+    if raw.line is not None or raw.source is not None or raw.severity != "error":
+        return False
+    return "\n" in raw.message or raw.message in {line.strip() for line in text.split("\n")}
+
+
+def _check_project(
+    record: Mapping[str, Any], root: Path, project: str | None, target: Path
+) -> None:
+    """Refuse an export made from another project than ``project`` at ``root``."""
+    made_from = record.get("project")
+    if project is not None and isinstance(made_from, str) and made_from != project:
+        raise ExportUsageError(
+            f"the export in {target} was made from project {made_from!r}, not {project!r}: "
+            "give the project it was exported from, or the folder of this project's export"
+        )
+    sources = [str(rel) for rel in dict(record.get("sources") or {})]
+    if sources and not any((root / rel).is_file() for rel in sources):
+        raise ExportUsageError(
+            f"the export in {target} was made from {', '.join(sorted(sources))}, and none of "
+            f"them is in {root}: give the project it was exported from"
+        )
+
 
 def _shader_entries(record: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     return {
@@ -1108,6 +1232,8 @@ def map_log(
     target: Path,
     stage: str | None = None,
     inserted_lines: int | None = None,
+    project: str | None = None,
+    log_name: str = "the log",
 ) -> list[Diagnostic]:
     """Map a driver ``log`` for shaders exported to ``target`` back to the project's files.
 
@@ -1117,15 +1243,38 @@ def map_log(
     about when nothing else does. ``inserted_lines`` is the number of lines the engine
     inserts right after ``#version`` (default 1 for the combined layout, its ``#define
     VERTEX_SHADER`` line, else 0). A warning comes first for every project source that
-    changed since the export. Raises ExportError when ``target`` holds no export and
-    :class:`AmbiguousLogError` when a message cannot be assigned to a file.
+    changed since the export. Control characters of the log are escaped (``\\x1b``), so
+    every message is safe to print. A blank log gives one note, "``log_name`` is empty".
+
+    Raises :class:`ExportUsageError` when ``target`` holds no export, when the export was
+    made from another project (its name differs from ``project``, or none of its sources
+    is in ``project_root``), and (:class:`AmbiguousLogError`) when a message cannot be
+    assigned to a file; :class:`NoDriverMessagesError` when no line of the log is a driver
+    message.
     """
     target = Path(target)
+    root = Path(project_root)
     record = read_export_record(target)
+    _check_project(record, root, project, target)
     shaders = _shader_entries(record)
     if not shaders:
         raise ExportError(f"{target / EXPORT_MANIFEST}: the export records no shader files")
-    root = Path(project_root)
+    log = _escape_controls(log)
+    if not log.strip():
+        return [Diagnostic("note", f"{_escape_controls(log_name)} is empty")]
+    sections = split_moderngl_error(log) or [(None, log)]
+    parsed_sections = []
+    for section, text in sections:
+        raws = parse_log(text)
+        if not raws:  # a moderngl banner and title with no log under them
+            what = "linking" if section == "link" else "compiling"
+            raws = [RawDiagnostic("error", f"{what} failed and the driver gave no log")]
+        parsed_sections.append((section, text, raws))
+    if all(_no_message_found(raws, text) for _, text, raws in parsed_sections):
+        raise NoDriverMessagesError(
+            f"no driver messages found in {_escape_controls(log_name)} (formats: {LOG_FORMATS})",
+            log,
+        )
     out: list[Diagnostic] = []
     for rel, digest in sorted(dict(record.get("sources") or {}).items()):
         path = root / rel
@@ -1144,8 +1293,7 @@ def map_log(
                 )
             )
     maps = {name: LineMap.from_json(e["line_map"], root) for name, e in shaders.items()}
-    sections = split_moderngl_error(log) or [(None, log)]
-    parsed = [(section, raw) for section, text in sections for raw in parse_log(text)]
+    parsed = [(section, raw) for section, _, raws in parsed_sections for raw in raws]
     for section, raw in parsed:
         label = section if section in ("vertex", "fragment", "link") else stage
         if raw.line is None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import functools
 import math
+import re
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -184,16 +185,22 @@ def parse_value(text: str) -> float | int | bool | tuple[float, ...]:
     t = text.strip()
     if t.lower() in ("true", "false"):
         return t.lower() == "true"
-    parts = [p for p in t.replace("(", "").replace(")", "").replace(" ", ",").split(",") if p]
+    parts = [p.strip() for p in t.removeprefix("(").removesuffix(")").split(",")]
+    if len(parts) == 1:
+        parts = t.split()
     try:
         if len(parts) == 1:
             v = parts[0]
-            return int(v) if v.lstrip("+-").isdigit() else float(v)
-        if 2 <= len(parts) <= 16:
-            return tuple(float(p) for p in parts)
+            value: float | int = int(v) if v.lstrip("+-").isdigit() else float(v)
+            if math.isfinite(value):
+                return value
+        elif 2 <= len(parts) <= 16 and all(parts):
+            vec = tuple(float(p) for p in parts)
+            if all(math.isfinite(x) for x in vec):
+                return vec
     except ValueError:
         pass
-    raise ValueError(f"cannot read {text!r} as a number, a bool or a vector like 1,0.5,0")
+    raise ValueError(f"cannot read {text!r} as a finite number, a bool or a vector like 1,0.5,0")
 
 
 _F = TypeVar("_F", bound=Callable[..., Any])
@@ -213,6 +220,36 @@ def _gl_current(method: _F) -> _F:
         return method(self, *args, **kwargs)
 
     return wrapper  # type: ignore[return-value]
+
+
+_GL_POSITION = re.compile(r"\bgl_Position\b")
+_FRAG_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+", re.MULTILINE)
+
+
+def _contract_warnings(stages: dict[str, Processed]) -> list[Diagnostic]:
+    """What compiles but cannot draw anything meaningful: a vertex shader that never
+    writes gl_Position, a fragment shader without an output."""
+    out = []
+    vert, frag = stages["vertex"], stages["fragment"]
+    if not _GL_POSITION.search(vert.code):
+        out.append(
+            Diagnostic(
+                "warning",
+                "the vertex shader never writes gl_Position: nothing will be drawn",
+                vert.main,
+                stage="vertex",
+            )
+        )
+    if not _FRAG_OUT.search(frag.code):
+        out.append(
+            Diagnostic(
+                "warning",
+                "the fragment shader declares no output (out vec4 ...): the image is undefined",
+                frag.main,
+                stage="fragment",
+            )
+        )
+    return out
 
 
 def _load_manifest_retrying(path: Path, attempts: int = 5, delay: float = 0.01) -> Manifest:
@@ -374,7 +411,10 @@ class Workbench:
             self.diagnostics = exc.diagnostics
             self.attempted = stages
             return False
-        self.diagnostics = [d for p in stages.values() for d in p.diagnostics]
+        self.diagnostics = [
+            *(d for p in stages.values() for d in p.diagnostics),
+            *_contract_warnings(stages),
+        ]
         self.attempted = stages
         if program is not self.program:
             if self.program is not None:
@@ -385,10 +425,45 @@ class Workbench:
         self.stages = stages
         return True
 
+    @_gl_current
     def check(self) -> list[Diagnostic]:
-        """Compile only; return every diagnostic (errors and warnings)."""
-        self.compile()
-        return list(self.diagnostics)
+        """Everything short of drawing; return every diagnostic (errors and warnings).
+
+        Compiles; then checks the uniforms' values against the program, compiles the
+        manifest's ``[[views]]``, and loads the mesh and the textures the program samples
+        (a built-in primitive costs nothing; a mesh file is read). ``render`` would fail
+        or warn on exactly these.
+        """
+        if not self.compile():
+            return list(self.diagnostics)
+        assert self.program is not None
+        problems: list[Diagnostic] = []
+        self._checked_uniforms(self.program, write=False)
+        for view in self.views()[1:]:
+            if view.probe is None or view.probe.kind != "expr":
+                continue
+            try:
+                self._program_for([view.probe])
+            except ShaderCompileError as exc:
+                i = next(i for i, v in enumerate(self.manifest.views) if v.name == view.name)
+                first = next((d for d in exc.diagnostics if d.is_error), None)
+                why = first.message if first is not None else "does not compile"
+                problems.append(
+                    Diagnostic(
+                        "error",
+                        f"views[{i}].expr {view.probe.target!r}: {why}",
+                        self.manifest.path,
+                        stage="views",
+                    )
+                )
+            except ShaderbenchError as exc:
+                problems.append(Diagnostic("error", str(exc), self.manifest.path, stage="views"))
+        try:
+            self._ensure_mesh()
+            self._ensure_textures()
+        except ShaderbenchError as exc:
+            problems.append(Diagnostic("error", str(exc), stage="assets"))
+        return [*self.diagnostics, *self.warnings, *problems]
 
     # -- mesh, textures ------------------------------------------------------------------
     def load_mesh(self) -> Mesh:
@@ -810,13 +885,38 @@ class Workbench:
         )
         return rows
 
-    def _checked_uniforms(self, program: CompiledProgram) -> dict[str, Any]:
-        """Write the system and user uniforms ``program`` declares; report mismatches."""
-        from shaderbench.render.renderer import write_uniform
+    def _checked_uniforms(self, program: CompiledProgram, *, write: bool = True) -> dict[str, Any]:
+        """Write the system and user uniforms ``program`` declares; report mismatches.
+
+        With ``write=False`` only check them (``check`` does, without drawing).
+        """
+        from shaderbench.render.renderer import uniform_bytes
 
         values = {**self.uniform_values(), **self.system_uniforms()}
         out = {}
         self.warnings = [w for w in self.warnings if w.stage != "uniforms"]
+        for name in self.uniform_overrides:
+            if name not in program.uniforms:
+                active = ", ".join(n for n in program.uniforms if n not in SYSTEM_UNIFORMS)
+                self.warnings.append(
+                    Diagnostic(
+                        "error",
+                        f"--set {name}: the program has no active uniform {name} "
+                        f"(active: {active or 'none'})",
+                        stage="uniforms",
+                    )
+                )
+        for name in self.manifest.uniforms:
+            if name not in program.uniforms and name not in self.uniform_overrides:
+                self.warnings.append(
+                    Diagnostic(
+                        "warning",
+                        f"uniforms.{name}: the shaders do not use this uniform (declared and "
+                        "used in the code? the compiler drops unused ones)",
+                        self.manifest.path,
+                        stage="uniforms",
+                    )
+                )
         for name, info in program.uniforms.items():
             if "sampler" in info.glsl_type:
                 continue
@@ -831,15 +931,23 @@ class Workbench:
                     )
                 )
                 continue
+            member = program.program[name]
             try:
-                write_uniform(program.program[name], info, values[name])
+                data = uniform_bytes(info, member.dimension, values[name])
             except ValueError as exc:
-                self.warnings.append(
-                    Diagnostic(
-                        "error", f"uniforms.{name}: {exc}", self.manifest.path, stage="uniforms"
+                if name in self.uniform_overrides:
+                    self.warnings.append(
+                        Diagnostic("error", f"--set {name}: {exc}", stage="uniforms")
                     )
-                )
+                else:
+                    self.warnings.append(
+                        Diagnostic(
+                            "error", f"uniforms.{name}: {exc}", self.manifest.path, stage="uniforms"
+                        )
+                    )
                 continue
+            if write:
+                member.write(data)
             out[name] = values[name]
         return out
 

@@ -69,3 +69,4 @@ def ctx(gl_context):
 @pytest.fixture
 def phong_project() -> Path:
     return PROJECTS / "phong_sphere"
+

@@ -28,8 +28,11 @@ from shaderbench.errors import ExportError
 from shaderbench.export import (
     EXPORT_MANIFEST,
     AmbiguousLogError,
+    ExportUsageError,
+    NoDriverMessagesError,
     build_export,
     check_export_name,
+    decode_log,
     export_project,
     export_settings,
     map_log,
@@ -705,3 +708,138 @@ def test_map_log_without_an_export(ctx, included_project, tmp_path):
     export(ctx, included_project, to=target)
     with pytest.raises(AmbiguousLogError, match="--stage"):
         map_log("0:30(1): error: x", project_root=included_project, target=target)
+
+
+# Anything a terminal would act on: C0/C1 controls but newline, DEL, bidi overrides.
+TERMINAL_CONTROLS = re.compile("[\x00-\x09\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]")
+
+
+@pytest.fixture
+def exported(ctx, included_project) -> tuple[Path, Path]:
+    """(project, export folder) of the included project's separate-layout export."""
+    target = included_project / "engine"
+    export(ctx, included_project, to=target)
+    return included_project, target
+
+
+def run_map_log(capsys, project: Path, log: str, target: Path, *more: str):
+    """(exit code, stdout, stderr) of ``shaderbench map-log``."""
+    code = main(["map-log", str(project), log, "--to", str(target), *more])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_map_log_refuses_a_binary_log(exported, capsys, monkeypatch, tmp_path):
+    project, target = exported
+    data = np.random.default_rng(7).integers(0, 256, 2048, dtype=np.uint8).tobytes()
+    assert b"\x1b" in data and b"\x00" in data  # would reach the terminal as it is
+    log = tmp_path / "driver.bin"
+    log.write_bytes(data)
+    code, out, err = run_map_log(capsys, project, str(log), target, "--stage", "fragment")
+    assert code == 2 and out == ""
+    assert f"{log} does not look like a text log" in err
+    assert not TERMINAL_CONTROLS.search(err)
+    # Random bytes without a NUL are refused too (most of them are no UTF-8), from stdin too.
+    no_nul = data.replace(b"\x00", b"")
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(no_nul)))
+    code, out, err = run_map_log(capsys, project, "-", target)
+    assert code == 2
+    assert re.search(r"stdin does not look like a text log \(\d+ of its \d+ characters", err)
+    assert not TERMINAL_CONTROLS.search(err)
+
+
+def test_decode_log_reads_text_logs_as_drivers_write_them():
+    line = "0:12(5): error: `Nx' undeclared\r\n"
+    assert decode_log(line.encode("utf-16")) == line  # PowerShell's "> log.txt"
+    assert decode_log(b"\xef\xbb\xbf" + line.encode()) == line
+    assert decode_log(line.encode() + b"\x00" * 500) == line  # a C buffer written whole
+    assert decode_log(b"0:1(1): error: caf\xe9\n") == "0:1(1): error: caf\ufffd\n"  # Latin-1
+    with pytest.raises(ExportUsageError, match=r"^app\.log does not look like a text log"):
+        decode_log(b"0:1(1): error\x00: x\n", "app.log")  # a NUL inside: not text
+
+
+def test_map_log_escapes_control_characters(exported, capsys, tmp_path):
+    project, target = exported
+    line = line_of(target / "phong_sphere.frag", "vec3 R = reflect(L, N);")
+    log = tmp_path / "driver.log"
+    # A coloured logger's output, a terminal title sequence and a right-to-left override.
+    log.write_bytes(
+        f"\x1b[1;31m0:{line}(14): error: `Nx\x1b]0;pwned\x07' undeclared\u202e!\x1b[0m\r\n".encode()
+    )
+    code, _, err = run_map_log(capsys, project, str(log), target, "--stage", "fragment")
+    assert code == 1
+    assert not TERMINAL_CONTROLS.search(err)
+    first = err.splitlines()[0]
+    assert first.endswith(
+        f"lighting.glsl:{REFLECT_LINE}:14: error: `Nx\\x1b]0;pwned\\x07' undeclared\\u202e!"
+    )
+
+
+def test_map_log_without_driver_messages_is_a_note(exported, capsys, tmp_path):
+    project, target = exported
+    log = tmp_path / "notes.txt"
+    log.write_text("hello world\nsecond line\n")
+    code, out, err = run_map_log(capsys, project, str(log), target, "--stage", "fragment")
+    assert code == 1 and out == ""
+    assert err.splitlines() == [
+        f"note: no driver messages found in {log} "
+        "(formats: Mesa, NVIDIA, AMD/Intel/Apple, glslang)",
+        "  | hello world",
+        "  | second line",
+    ]
+    assert "error" not in err
+    code, out, _ = run_map_log(capsys, project, str(log), target, "--json")
+    assert code == 1
+    (entry,) = json.loads(out)
+    assert (entry["severity"], entry["file"]) == ("note", None)
+    assert entry["message"].startswith(f"no driver messages found in {log}")
+    with pytest.raises(NoDriverMessagesError) as info:
+        map_log("x\n" * 30, project_root=project, target=target)
+    assert info.value.excerpt(3) == ["  | x", "  | x", "  | x", "  | ... (27 more lines)"]
+    # A driver message among other text is mapped as before.
+    diags = map_log("hello\n\nerror: linking failed\n", project_root=project, target=target)
+    assert [(d.severity, d.message) for d in diags] == [
+        ("note", "hello"),
+        ("error", "linking failed"),
+    ]
+
+    for text in ("", "  \n\n"):
+        log.write_text(text)
+        code, out, err = run_map_log(capsys, project, str(log), target)
+        assert (code, out, err) == (0, "", f"note: {log} is empty\n")
+
+
+def test_map_log_refuses_an_export_of_another_project(exported, capsys, tmp_path):
+    project, target = exported
+    line = line_of(target / "phong_sphere.frag", "vec3 R = reflect(L, N);")
+    log = tmp_path / "driver.log"
+    log.write_text(f"0:{line}(14): error: `Nx' undeclared\n")
+    baker = ROOT / "projects" / "baker_house"
+    code, out, err = run_map_log(capsys, baker, str(log), target, "--stage", "fragment")
+    assert code == 2 and out == ""
+    assert f"the export in {target} was made from project 'phong_sphere', not 'baker_house'" in err
+    assert "phong.frag" not in err.replace(str(target), "")  # nothing was mapped
+    # The same name, but another folder: none of the export's sources is there.
+    stranger = tmp_path / "stranger"
+    stranger.mkdir()
+    with pytest.raises(ExportUsageError, match=r"none of them is in .*stranger"):
+        map_log(log.read_text(), project_root=stranger, target=target, project="phong_sphere")
+    assert run_map_log(capsys, project, str(log), target, "--stage", "fragment")[0] == 1
+
+
+def test_map_log_without_an_export_folder_is_a_usage_error(exported, capsys, tmp_path):
+    project, _ = exported
+    log = tmp_path / "driver.log"
+    log.write_text("0:3(1): error: x\n")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    code, _, err = run_map_log(capsys, project, str(log), empty)
+    assert code == 2
+    assert f"{empty} holds no shaderbench export (no {EXPORT_MANIFEST} in it" in err
+    code, _, err = run_map_log(capsys, project, str(log), tmp_path / "nowhere")
+    assert code == 2 and f"{tmp_path / 'nowhere'}: no such folder" in err
+    code, _, err = run_map_log(capsys, project, str(log), log)
+    assert code == 2 and f"{log}: is not a folder" in err
+    # No --to and no [export] table: a usage error as well.
+    assert main(["map-log", str(project), str(log)]) == 2
+    assert "has no [export] table" in capsys.readouterr().err

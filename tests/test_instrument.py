@@ -831,6 +831,7 @@ class Renderer:
 @pytest.fixture(scope="module")
 def renderer(gl_context):
     """A :class:`Renderer` on the session context of ``conftest.py``."""
+    gl_context.mglo.__enter__()  # a CLI test before may have left its own context current
     r = Renderer(gl_context)
     yield r
     gl_context.detect_framebuffer(0).use()  # never release the bound framebuffer

@@ -441,7 +441,7 @@ def test_fbx_texture_in_another_folder_is_found_under_the_project(tmp_path, assi
 
 def test_fbx_corrupt_file(tmp_path, assimp):
     (tmp_path / "bad.fbx").write_bytes(b"Kaydara FBX Binary  \x00\x1a\x00" + b"\xff" * 40)
-    with pytest.raises(MeshError, match=r"cannot read mesh .*bad\.fbx"):
+    with pytest.raises(MeshError, match=r"bad\.fbx: not a valid FBX file \(FBX-\w+ \("):
         load_mesh(tmp_path / "bad.fbx")
 
 
@@ -490,7 +490,7 @@ def test_obj_without_faces(tmp_path):
 
 def test_corrupt_glb(tmp_path):
     (tmp_path / "bad.glb").write_bytes(b"glTF" + b"\x02\x00\x00\x00" + b"\x00" * 30)
-    with pytest.raises(MeshError, match=r"cannot read mesh .*bad\.glb"):
+    with pytest.raises(MeshError, match=r"bad\.glb: not a valid GLB file \(the first chunk is not"):
         load_mesh(tmp_path / "bad.glb")
 
 
@@ -508,7 +508,10 @@ def test_obj_with_only_degenerate_faces(tmp_path):
 
 def test_obj_face_with_missing_vertex(tmp_path):
     (tmp_path / "oor.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n")
-    with pytest.raises(MeshError, match=r"oor\.obj: a face uses a vertex that does not exist"):
+    with pytest.raises(
+        MeshError,
+        match=r"oor\.obj: not a valid OBJ file \(a face uses a vertex that does not exist\)$",
+    ):
         load_mesh(tmp_path / "oor.obj")
 
 
@@ -523,8 +526,218 @@ def test_obj_missing_material_library_is_a_warning(tmp_path):
 
 def test_directory_is_not_a_mesh(tmp_path):
     (tmp_path / "dir.obj").mkdir()
-    with pytest.raises(MeshError, match=r"dir\.obj is not a file"):
+    with pytest.raises(MeshError, match=r"dir\.obj is not a file \(it is a directory\)$"):
         load_mesh(tmp_path / "dir.obj")
+
+
+def _gltf_doc(**over) -> dict:
+    """A one-triangle glTF document whose buffer is a data URI; ``over`` replaces keys."""
+    import base64
+
+    blob = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32).tobytes()
+    doc = {
+        "asset": {"version": "2.0"},
+        "buffers": [
+            {
+                "byteLength": len(blob),
+                "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode(),
+            }
+        ],
+        "bufferViews": [{"buffer": 0, "byteLength": len(blob)}],
+        "accessors": [
+            {
+                "bufferView": 0,
+                "count": 3,
+                "type": "VEC3",
+                "componentType": 5126,
+                "min": [0, 0, 0],
+                "max": [1, 1, 0],
+            }
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "nodes": [{"mesh": 0}],
+        "scenes": [{"nodes": [0]}],
+    }
+    doc.update(over)
+    return doc
+
+
+def _glb(doc: dict, *, cut: int = 0) -> bytes:
+    import json
+
+    js = json.dumps(doc).encode()
+    js += b" " * (-len(js) % 4)
+    body = struct.pack("<II", len(js), 0x4E4F534A) + js
+    data = b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body
+    return data[: len(data) - cut]
+
+
+def _ply_header(props: str, fmt: str = "ascii", faces: int = 1) -> bytes:
+    return (
+        f"ply\nformat {fmt} 1.0\nelement vertex 3\n{props}"
+        f"element face {faces}\nproperty list uchar int vertex_indices\nend_header\n"
+    ).encode()
+
+
+XYZ = "property float x\nproperty float y\nproperty float z\n"
+OBJ_TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+
+# (file name, its bytes, what the message must say after "<file>: ")
+BAD_FILES = [
+    # OBJ: random bytes (trimesh would ask charset_normalizer), Latin-1 text, no vertices
+    ("rand.obj", bytes(np.random.default_rng(7).integers(0, 256, 3000, dtype=np.uint8)),
+     r"not a valid OBJ file \(not a text file\)"),
+    ("latin.obj", "# modèle\n".encode("latin-1") + OBJ_TRIANGLE,
+     r"not a valid OBJ file \(not UTF-8 text: byte 0xe8 at offset 5\)"),
+    ("words.obj", b"hello world\n", r"not a valid OBJ file \(no vertices"),
+    ("rand.off", b"OFF\n\x00\x01\x02" * 10, r"not a valid OFF file \(not a text file\)"),
+    # glTF / GLB
+    ("ref.gltf", _gltf_doc(accessors=[{"bufferView": 5, "count": 3, "type": "VEC3",
+                                        "componentType": 5126}]),
+     r"not a valid glTF file \(accessor 0 refers to bufferView 5, which does not exist\)"),
+    ("attr.gltf", _gltf_doc(meshes=[{"primitives": [{"attributes": {"POSITION": 3}}]}]),
+     r"not a valid glTF file \(mesh 0 primitive 0 attribute POSITION refers to accessor 3,"),
+    ("json.gltf", b'{"asset": {"version": "2.0"},',
+     r"not a valid glTF file \(not JSON: Expecting property name .* line 1, column 30\)"),
+    ("notgltf.gltf", b'{"meshes": []}', r"not a valid glTF file \(no asset\.version"),
+    ("v1.gltf", _gltf_doc(asset={"version": "1.0"}), r"glTF file \(glTF version 1\.0; only 2"),
+    ("bin.gltf", _gltf_doc(buffers=[{"byteLength": 36, "uri": "gone.bin"}]),
+     r"not a valid glTF file \(buffer 0's file 'gone\.bin' not found next to the model\)"),
+    ("view.gltf", _gltf_doc(bufferViews=[{"buffer": 0, "byteOffset": 12, "byteLength": 36}]),
+     r"glTF file \(bufferView 0 ends at byte 48, past buffer 0\)"),
+    ("magic.glb", b"GLTF" + b"\x00" * 40, r"GLB file \(does not start with the GLB magic"),
+    ("cut.glb", _glb(_gltf_doc(), cut=10), r"GLB file \(truncated: \d+ of the \d+ bytes"),
+    ("ref.glb", _glb(_gltf_doc(nodes=[{"mesh": 2}])),
+     r"not a valid GLB file \(node 0 refers to mesh 2, which does not exist\)"),
+    # PLY
+    ("noy.ply", _ply_header("property float x\n") + b"1\n2\n3\n3 0 1 2\n",
+     r"not a valid PLY file \(missing vertex property y\)"),
+    ("short.ply", _ply_header(XYZ) + b"0 0 0\n1 0 0\n",
+     r"not a valid PLY file \(truncated: the header declares 3 vertex and 1 face rows, only 2"),
+    ("short_bin.ply", _ply_header(XYZ, "binary_little_endian") + b"\x00" * 20,
+     r"not a valid PLY file \(truncated or corrupt\)"),
+    ("noend.ply", b"ply\nformat ascii 1.0\nelement vertex 3\n",
+     r"not a valid PLY file \(the header has no 'end_header' line"),
+    ("notply.ply", b"solid x\n", r"not a valid PLY file \(does not start with 'ply'\)"),
+    # STL: OBJ text, random bytes of the wrong size, an ASCII solid without facets
+    ("objtext.stl", OBJ_TRIANGLE * 2,
+     r"not a valid STL file \(neither ASCII \(it does not start with 'solid'\) nor binary "
+     r"\(64 bytes, shorter than the 84-byte header\)\)"),
+    ("size.stl", b"\x01" * 80 + struct.pack("<I", 2) + b"\x00" * 99,
+     r"STL file \(neither ASCII .* nor binary \(183 bytes is not 84 \+ 50 \* n for the n = 2"),
+    ("nofacet.stl", b"solid empty\nendsolid empty\n",
+     r"not a valid STL file \(an ASCII STL \('solid \.\.\.'\) without a single 'facet'\)"),
+]  # fmt: skip
+
+LEAKS = ("No module named", "local variable", "'y'", "Error(", "Traceback")
+
+
+def _assert_clear(message: str, path: Path, says: str) -> None:
+    import re
+
+    assert message.startswith(f"{path}: "), message
+    assert re.search(says, message[len(str(path)) + 2 :]), message
+    for leak in LEAKS:
+        assert leak not in message, message
+
+
+@pytest.mark.parametrize(("name", "content", "says"), BAD_FILES, ids=[b[0] for b in BAD_FILES])
+def test_bad_file_is_named_with_a_plain_reason(tmp_path, name, content, says):
+    import json
+
+    path = tmp_path / name
+    path.write_bytes(content if isinstance(content, bytes) else json.dumps(content).encode())
+    with pytest.raises(MeshError) as info:
+        load_mesh(path)
+    _assert_clear(str(info.value), path, says)
+
+
+def test_valid_files_pass_the_sanity_checks(tmp_path):
+    """The checks above must not reject sound files: glTF/GLB with the same document, a
+    binary STL whose header starts with 'solid', a short ASCII PLY that is complete."""
+    import json
+
+    (tmp_path / "ok.gltf").write_text(json.dumps(_gltf_doc()))
+    assert load_mesh(tmp_path / "ok.gltf").n_triangles == 1
+    doc = _gltf_doc()
+    blob = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32).tobytes()
+    doc["buffers"] = [{"byteLength": len(blob)}]
+    glb = bytearray(_glb(doc))
+    glb += struct.pack("<II", len(blob), 0x004E4942) + blob
+    glb[8:12] = struct.pack("<I", len(glb))
+    (tmp_path / "ok.glb").write_bytes(bytes(glb))
+    assert load_mesh(tmp_path / "ok.glb").n_triangles == 1
+    tri = struct.pack("<12f", 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0) + b"\x00\x00"
+    (tmp_path / "solid.stl").write_bytes(b"solid binary".ljust(80) + struct.pack("<I", 1) + tri)
+    assert load_mesh(tmp_path / "solid.stl").n_triangles == 1
+    (tmp_path / "ok.ply").write_bytes(_ply_header(XYZ) + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    assert load_mesh(tmp_path / "ok.ply").n_triangles == 1
+
+
+def test_reader_exceptions_become_plain_reasons(tmp_path, monkeypatch):
+    """Whatever slips past the sanity checks is still reported without Python internals."""
+    import shaderbench.geometry.loaders as loaders
+
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ_TRIANGLE)
+    cases = [
+        (ModuleNotFoundError("No module named 'charset_normalizer'", name="charset_normalizer"),
+         r"not a valid OBJ file \(not a text file\)$"),
+        (UnicodeDecodeError("utf-8", b"\xff", 0, 1, "invalid start byte"),
+         r"not a valid OBJ file \(not a text file\)$"),
+        (KeyError("y"), r"not a valid OBJ file \(missing property y\)$"),
+        (struct.error("unpack requires a buffer of 12 bytes"), r"\(truncated or corrupt\)$"),
+        (ValueError("setting an array element with a sequence."), r"\(truncated or corrupt\)$"),
+        (IndexError("list index out of range"), r"\(truncated or corrupt\)$"),
+        (UnboundLocalError("cannot access local variable 'access'"),
+         r"\(corrupt, or uses a feature the reader does not support\)$"),
+    ]  # fmt: skip
+    for exc, says in cases:
+
+        def boom(_path, exc=exc):
+            raise exc
+
+        monkeypatch.setitem(loaders.LOADERS, ".obj", boom)
+        with pytest.raises(MeshError) as info:
+            load_mesh(path)
+        _assert_clear(str(info.value), path, says)
+        assert info.value.__cause__ is exc  # kept for whoever debugs it
+
+    def needs_lxml(_path):
+        raise ModuleNotFoundError("No module named 'lxml'", name="lxml")
+
+    monkeypatch.setitem(loaders.LOADERS, ".obj", needs_lxml)
+    with pytest.raises(MeshError, match=r"m\.obj needs the Python package lxml: pip install lxml$"):
+        load_mesh(path)
+
+
+def test_symlink_loop(tmp_path):
+    loop = tmp_path / "m.obj"
+    loop.symlink_to("m.obj")
+    with pytest.raises(MeshError, match=r"m\.obj: symlink loop \(m\.obj -> m\.obj\)$"):
+        load_mesh(loop)
+    (tmp_path / "a.obj").symlink_to("b.obj")
+    (tmp_path / "b.obj").symlink_to("a.obj")
+    with pytest.raises(MeshError, match=r"a\.obj: symlink loop \(a\.obj -> b\.obj\)$"):
+        load_mesh(tmp_path / "a.obj")
+
+
+def test_broken_symlink(tmp_path):
+    (tmp_path / "m.obj").symlink_to("gone.obj")
+    with pytest.raises(MeshError, match=r"m\.obj is a broken symlink \(m\.obj -> gone\.obj\)$"):
+        load_mesh(tmp_path / "m.obj")
+
+
+@pytest.mark.parametrize("empty", ["", Path("")], ids=["str", "Path"])
+def test_empty_path(empty):
+    with pytest.raises(MeshError, match=r"^no mesh file given: the mesh path is empty$"):
+        load_mesh(empty)
+
+
+def test_directory_without_suffix_is_not_called_a_format(tmp_path):
+    (tmp_path / "models").mkdir()
+    with pytest.raises(MeshError, match=r"models is not a file \(it is a directory\)$"):
+        load_mesh(tmp_path / "models")
 
 
 # --------------------------------------------------------------------------- check_mesh

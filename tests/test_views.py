@@ -251,11 +251,16 @@ def test_cli_views_all(tmp_path, phong_project, capsys):
     assert out.exists()
 
 
-def test_cli_unknown_view_is_an_error(tmp_path, phong_project, capsys):
-    assert (
-        main(["render", str(phong_project), "--views", "N,Q", "-o", str(tmp_path / "x.png")]) == 1
-    )
-    assert "unknown view 'Q'" in capsys.readouterr().err
+def test_cli_unknown_view_is_a_usage_error(tmp_path, phong_project, capsys):
+    out = tmp_path / "x.png"
+    assert main(["render", str(phong_project), "--views", "N,Q", "-o", str(out)]) == 2
+    assert "unknown view 'Q'" in capsys.readouterr().err and not out.exists()
+    assert main(["render", str(phong_project), "--views", ",", "-o", str(out)]) == 2
+    assert "names no view" in capsys.readouterr().err
+    # a name given twice is one view
+    assert main(["render", str(phong_project), "--size", "16x16", "--views", "N,N,final,final",
+                 "--out-dir", str(tmp_path / "v")]) == 0
+    assert sorted(p.name for p in (tmp_path / "v").iterdir()) == ["N.png", "final.png"]
 
 
 def test_cli_inspect_json_matches_text(phong_project, capsys):

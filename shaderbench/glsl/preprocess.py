@@ -124,7 +124,10 @@ class _Expander:
         allowed = [self.root, *self.include_paths]
         escaped: Path | None = None
         for cand in candidates:
-            cand = cand.resolve()
+            try:
+                cand = cand.resolve()
+            except (RuntimeError, OSError):  # a symlink loop
+                return None, f'#include "{name}": {cand} is a symlink loop'
             if not cand.is_file():
                 continue
             if any(_within(cand, a) for a in allowed):

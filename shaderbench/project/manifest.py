@@ -521,6 +521,8 @@ def _expect_path(value: object, key: str, root: Path, kind: str) -> Path:
     try:
         path = (root / value).resolve()
         exists, is_file, is_dir = path.exists(), path.is_file(), path.is_dir()
+    except RuntimeError:  # Python < 3.13 raises this for a symlink loop
+        _fail(key, "a path that resolves", value, " (a symlink loop)")
     except (OSError, ValueError):
         _fail(key, "a valid path", value)
     if kind == "out_dir":

@@ -7,6 +7,7 @@ images are ``(H, W, 4) float32``, top row first (flipped from GL's bottom-up in
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -14,6 +15,7 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
+from shaderbench.errors import RenderError
 from shaderbench.geometry.mesh import ATTRIBUTES, Mesh
 from shaderbench.glsl.instrument import NOT_REACHED_BITS
 from shaderbench.render.program import CompiledProgram, UniformInfo
@@ -120,6 +122,28 @@ class _Target:
             obj.release()  # type: ignore[attr-defined]
 
 
+def _check_fits(size: tuple[int, int], components: tuple[int, ...], samples: int) -> None:
+    """Refuse, with a clear message, a target that cannot fit in this machine's memory.
+
+    Counts the float32 attachments (times the samples with MSAA), the depth buffer and the
+    read-back copies (each view is widened to (H, W, 4) float32 in numpy).
+    """
+    w, h = size
+    texels = w * h
+    need = texels * (sum(4 * c for c in components) * (samples + (samples > 1)) + 4)
+    need += texels * 16 * len(components) * 2  # read-back and widened arrays
+    try:
+        total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return
+    if need > 0.6 * total:
+        raise RenderError(
+            f"a {w}x{h} render with {len(components)} float32 target(s) needs about "
+            f"{need / 2**30:.1f} GiB, more than this machine can spare "
+            f"({total / 2**30:.0f} GiB in all); try a smaller --size or fewer views"
+        )
+
+
 def _read_rgba32f(texture: moderngl.Texture) -> np.ndarray:
     """Read a float32 texture as (H, W, 4) float32, top row first (the one flip)."""
     w, h = texture.size
@@ -219,6 +243,23 @@ class Renderer:
         # Drop targets of other sizes: a GUI resize must not pile up framebuffers.
         for k in [k for k in self._targets if k[0] != size]:
             self._targets.pop(k).release()
+        _check_fits(size, components, samples)
+        try:
+            return self._make_target(key, size, components, samples)
+        except moderngl.Error as exc:
+            w, h = size
+            raise RenderError(
+                f"cannot make {len(components)} float32 render target(s) of {w}x{h} "
+                f"({exc}); try a smaller --size or fewer views"
+            ) from None
+
+    def _make_target(
+        self,
+        key: tuple[tuple[int, int], tuple[int, ...], int],
+        size: tuple[int, int],
+        components: tuple[int, ...],
+        samples: int,
+    ) -> _Target:
         ctx = self.ctx
         objects: list[object] = []
         textures = [ctx.texture(size, c, dtype="f4") for c in components]
@@ -372,21 +413,34 @@ class Renderer:
 _DTYPES = {"u": "u4", "i": "i4", "b": "i4", "d": "f8", "s": "i4"}
 
 
-def write_uniform(uniform: moderngl.Uniform, info: UniformInfo, value: object) -> None:
-    """Write ``value`` to an active uniform; numpy matrices are transposed for GL here.
+def uniform_bytes(info: UniformInfo, dimension: int, value: object) -> bytes:
+    """``value`` as the bytes of a uniform of ``info``'s type (``dimension`` components).
 
-    Raises ValueError when the number of components does not match the uniform's type.
+    numpy matrices are transposed for GL here. Raises ValueError, with what the uniform
+    needs, when the number of components does not match, or when an int, uint or bool
+    uniform is given a number that is not a whole number (it is never silently rounded).
     """
     t = info.glsl_type
     dtype = _DTYPES.get(t[0], "f4") if not t.startswith("mat") else "f4"
     arr = np.asarray(value)
     if arr.ndim == 2 and t.startswith("mat"):
         arr = arr.T  # row-major numpy, column vectors -> GL's column-major
-    arr = np.ascontiguousarray(arr, dtype=np.float64).astype(dtype).ravel()
-    expected = uniform.dimension * info.array_length
-    if arr.size != expected:
-        raise ValueError(
-            f"uniform {info.name} is {t}{f'[{info.array_length}]' if info.array_length > 1 else ''}"
-            f" ({expected} values) but got {arr.size} value(s)"
-        )
-    uniform.write(arr.tobytes())
+    try:
+        flat = np.ascontiguousarray(arr, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"uniform {info.name} is {t}; {value!r} is not a number") from None
+    expected = dimension * info.array_length
+    shape = f"{t}[{info.array_length}]" if info.array_length > 1 else t
+    if flat.size != expected:
+        n = "1 value" if expected == 1 else f"{expected} values"
+        raise ValueError(f"uniform {info.name} is {shape} ({n}) but got {flat.size}")
+    if dtype != "f4" and not (np.isfinite(flat).all() and (flat == np.round(flat)).all()):
+        raise ValueError(f"uniform {info.name} is {shape}: {value!r} is not a whole number")
+    if dtype == "u4" and (flat < 0).any():
+        raise ValueError(f"uniform {info.name} is {shape}: {value!r} is negative")
+    return flat.astype(dtype).tobytes()
+
+
+def write_uniform(uniform: moderngl.Uniform, info: UniformInfo, value: object) -> None:
+    """Write ``value`` to an active uniform (see :func:`uniform_bytes`)."""
+    uniform.write(uniform_bytes(info, uniform.dimension, value))
