@@ -69,4 +69,3 @@ def ctx(gl_context):
 @pytest.fixture
 def phong_project() -> Path:
     return PROJECTS / "phong_sphere"
-

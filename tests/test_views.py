@@ -258,8 +258,21 @@ def test_cli_unknown_view_is_a_usage_error(tmp_path, phong_project, capsys):
     assert main(["render", str(phong_project), "--views", ",", "-o", str(out)]) == 2
     assert "names no view" in capsys.readouterr().err
     # a name given twice is one view
-    assert main(["render", str(phong_project), "--size", "16x16", "--views", "N,N,final,final",
-                 "--out-dir", str(tmp_path / "v")]) == 0
+    assert (
+        main(
+            [
+                "render",
+                str(phong_project),
+                "--size",
+                "16x16",
+                "--views",
+                "N,N,final,final",
+                "--out-dir",
+                str(tmp_path / "v"),
+            ]
+        )
+        == 0
+    )
     assert sorted(p.name for p in (tmp_path / "v").iterdir()) == ["N.png", "final.png"]
 
 
