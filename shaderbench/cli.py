@@ -75,7 +75,7 @@ class _UsageError(Exception):
 
 # -- output ---------------------------------------------------------------------------------
 def _use_color(stream: Any) -> bool:
-    if os.environ.get("NO_COLOR"):
+    if os.environ.get("NO_COLOR") or os.environ.get("TERM") == "dumb":
         return False
     return bool(getattr(stream, "isatty", lambda: False)())
 
@@ -245,7 +245,10 @@ def cmd_render(args: argparse.Namespace) -> int:
         write_atomic(args.raw, buf.getvalue())
         wrote.append(str(args.raw))
     w, h = frame.size
-    passes = f", {len(names)} views in {frame.passes} pass{'es' if frame.passes > 1 else ''}"
+    passes = (
+        f", {len(names)} view{'s' if len(names) != 1 else ''} in {frame.passes} "
+        f"pass{'es' if frame.passes > 1 else ''}"
+    )
     print(
         f"wrote {', '.join(wrote)} ({w}x{h}{passes if names else ''}, "
         f"{frame.render_s * 1000:.1f} ms)",

@@ -23,7 +23,6 @@ from shaderbench.errors import (
     ProjectError,
     ShaderbenchError,
     ShaderCompileError,
-    TextureError,
 )
 from shaderbench.geometry.transforms import look_at, model_matrix, normal_matrix, perspective
 from shaderbench.glsl.diagnostics import Diagnostic
@@ -389,8 +388,11 @@ class Workbench:
                     stage=stage,
                     **extra,
                 )
-            except (OSError, UnicodeDecodeError) as exc:
-                raise ProjectError(f"{path}: cannot read {stage} shader: {exc}") from None
+            except ValueError as exc:  # not UTF-8, or not text at all
+                raise ProjectError(f"{stage} shader {exc}") from None
+            except OSError as exc:
+                why = exc.strerror or str(exc)
+                raise ProjectError(f"{path}: cannot read the {stage} shader: {why}") from None
         return out
 
     @_gl_current
@@ -523,12 +525,18 @@ class Workbench:
                 source = None
                 if mesh is not None:
                     source = getattr(mesh, "diffuse_image", None) or mesh.diffuse_texture
-                if source is None:
-                    raise TextureError(
-                        f"{self.manifest.path}: textures.{name}: the mesh has no diffuse texture"
-                    )
-            image = load_image(source)
             options = TextureOptions(spec.wrap, spec.filter, spec.mipmaps, spec.srgb)
+            if source is None:  # e.g. a primitive or a bare mesh brought with --mesh
+                label = mesh.source or mesh.name if mesh is not None else "the mesh"
+                self._warn_once(
+                    f'textures.{name} = "mesh:diffuse", but {label} has no diffuse '
+                    "texture: sampling white instead",
+                    "texture",
+                )
+                white = np.full((1, 1, 4), 255, dtype=np.uint8)
+                self._textures[name] = self.renderer.make_texture(white, options)
+                continue
+            image = load_image(source)
             self._textures[name] = self.renderer.make_texture(image.pixels, options)
         return self._textures
 
@@ -973,7 +981,7 @@ class Workbench:
             try:
                 new = _load_manifest_retrying(manifest_path)
             except ProjectError as exc:
-                d = Diagnostic("error", str(exc), manifest_path, stage="manifest")
+                d = Diagnostic("error", str(exc), stage="manifest")  # it names the file
                 report.errors.append(d)
                 self.diagnostics = [d]
                 return report

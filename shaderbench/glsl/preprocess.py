@@ -61,7 +61,29 @@ class Processed:
 
 
 def _read_file(path: Path) -> str:
-    return path.read_text(encoding="utf-8")
+    return read_source(path)
+
+
+def read_source(path: Path) -> str:
+    """A GLSL source as text: UTF-8, a byte-order mark dropped (some editors write one).
+
+    Raises ``OSError``, or ``ValueError`` naming the file and the line of the first byte
+    that is not UTF-8, or saying that the file holds NUL bytes (it is not text).
+    """
+    data = path.read_bytes()
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ValueError(
+            f"{path}:{line}: not UTF-8 text (byte 0x{data[exc.start]:02x}); save it as UTF-8"
+        ) from None
+    if "\0" in text:
+        line = text[: text.index("\0")].count("\n") + 1
+        raise ValueError(f"{path}:{line}: holds a NUL byte: not a text file")
+    return text
 
 
 def _strip_comments_for_header(line: str, in_block: bool) -> tuple[str, bool]:
@@ -207,8 +229,9 @@ class _Expander:
             return
         try:
             self.expand(target, [*stack, target], skip_version=True)
-        except (OSError, UnicodeDecodeError) as exc:
-            self._diag(path, lineno, col, line, f'cannot read #include "{name}": {exc}')
+        except (OSError, ValueError) as exc:  # unreadable, not UTF-8, not text
+            why = getattr(exc, "strerror", None) or str(exc)
+            self._diag(path, lineno, col, line, f'cannot read #include "{name}": {why}')
 
 
 def preprocess(
@@ -224,8 +247,9 @@ def preprocess(
 
     ``root`` is the project folder (includes may not leave it, nor the include paths);
     ``defines`` are injected after ``#version``; ``read`` reads a file (a hook for tests and
-    for the editor's unsaved buffers). Raises ``OSError`` only when the main file itself cannot
-    be read; every other problem is a diagnostic in the result.
+    for the editor's unsaved buffers). Raises only when the main file itself cannot
+    be read (``OSError``) or is not UTF-8 text (``ValueError``); every other problem is a
+    diagnostic in the result.
     """
     path = path.resolve()
     root = (root or path.parent).resolve()
@@ -234,6 +258,7 @@ def preprocess(
 
     # Find #version: the first line that is not blank or a comment.
     version: int | None = None
+    profile: str | None = None
     version_idx: int | None = None
     in_block = False
     for i, line in enumerate(ex.lines):
@@ -246,6 +271,7 @@ def preprocess(
         m = _VERSION_RE.match(code)
         if m:
             version = int(m.group(1))
+            profile = m.group(2)
             version_idx = i
         break
     diagnostics = list(ex.diagnostics)
@@ -265,14 +291,18 @@ def preprocess(
                 stage,
             ),
         )
-    elif version is not None and version < MIN_VERSION:
+    elif version is not None and (version < MIN_VERSION or profile == "es"):
         loc = ex.locs[version_idx]
+        why = (
+            f"#version {version} es: GLSL ES is not supported"
+            if profile == "es"
+            else f"#version {version} is too old"
+        )
         diagnostics.insert(
             0,
             Diagnostic(
                 "error",
-                f"#version {version} is too old: "
-                f"shaderbench needs #version {MIN_VERSION} core or newer",
+                f"{why}: shaderbench needs #version {MIN_VERSION} core or newer",
                 loc.file,
                 loc.line,
                 None,

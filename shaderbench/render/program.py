@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import moderngl
 
@@ -63,12 +63,24 @@ def _diagnose(exc: Exception, stages: dict[str, Processed]) -> list[Diagnostic]:
         raw = parse_log(log)
         processed = stages.get(stage or "")
         if processed is None:
-            out.extend(map_raw(raw, None, stage=stage))
+            out.extend(_link_file(d, stages) for d in map_raw(raw, None, stage=stage))
         else:
             out.extend(map_raw(raw, processed.line_map, stage=stage, sources=processed.sources))
     if not out:
         out.append(Diagnostic("error", str(exc).strip() or "compile failed"))
     return out
+
+
+def _link_file(d: Diagnostic, stages: dict[str, Processed]) -> Diagnostic:
+    """A link message that names a stage ("fragment shader lacks `main'") is reported at
+    that stage's main file, so the user knows where to look."""
+    if d.file is not None:
+        return d
+    text = d.message.lower()
+    for stage, processed in stages.items():
+        if f"{stage} shader" in text:
+            return replace(d, file=processed.main)
+    return d
 
 
 def compile_program(ctx: moderngl.Context, stages: dict[str, Processed]) -> CompiledProgram:
