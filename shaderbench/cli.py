@@ -952,9 +952,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         _error(str(exc))
         return 2
     except ShaderCompileError as exc:
+        if getattr(args, "json", False):
+            from shaderbench.glsl.diagnostics import diagnostics_to_json
+
+            print(diagnostics_to_json(exc.diagnostics, Path.cwd()))
         _print_diagnostics(exc.diagnostics, Path.cwd())
         return 1
     except ShaderbenchError as exc:
+        if getattr(args, "json", False):  # tools reading stdout get the error too
+            import json
+
+            file = getattr(exc, "file", None)
+            error = {"severity": "error", "message": str(exc), "file": file}
+            print(json.dumps([error], indent=2))
         _error(str(exc))
         return 1
     except MemoryError:
