@@ -446,18 +446,8 @@ class Workbench:
                 continue
             try:
                 self._program_for([view.probe])
-            except ShaderCompileError as exc:
-                i = next(i for i, v in enumerate(self.manifest.views) if v.name == view.name)
-                first = next((d for d in exc.diagnostics if d.is_error), None)
-                why = first.message if first is not None else "does not compile"
-                problems.append(
-                    Diagnostic(
-                        "error",
-                        f"views[{i}].expr {view.probe.target!r}: {why}",
-                        self.manifest.path,
-                        stage="views",
-                    )
-                )
+            except ShaderCompileError as exc:  # already at its [[views]] entry
+                problems.extend(exc.diagnostics)
             except ShaderbenchError as exc:
                 problems.append(Diagnostic("error", str(exc), self.manifest.path, stage="views"))
         try:
@@ -844,7 +834,27 @@ class Workbench:
             "vertex": self.stages["vertex"],
             "fragment": replace(frag, code=inst.code, line_map=inst.line_map, diagnostics=[]),
         }
-        program = self.cache.get(stages)
+        try:
+            program = self.cache.get(stages)
+        except ShaderCompileError as exc:
+            # The plain program compiles, so what fails is a view the manifest wrote:
+            # report it at its [[views]] entry rather than at the end of main().
+            exprs = [p for p in probes if p.kind == "expr"]
+            if not exprs:
+                raise
+            first = next((d for d in exc.diagnostics if d.is_error), None)
+            why = first.message if first is not None else "does not compile"
+            names = {v.name: i for i, v in enumerate(self.manifest.views)}
+            diagnostics = [
+                Diagnostic(
+                    "error",
+                    f"views[{names.get(p.name, '?')}].expr {p.target!r}: {why}",
+                    self.manifest.path,
+                    stage="views",
+                )
+                for p in exprs
+            ]
+            raise ShaderCompileError(diagnostics[0].message, diagnostics) from None
         return program, [(o.probe, o.location, o.glsl_type) for o in inst.outputs]
 
     @_gl_current

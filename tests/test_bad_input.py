@@ -194,3 +194,10 @@ def test_mesh_texture_on_a_primitive_falls_back_to_white(tmp_path, capsys):
         tmp_path / "t.png",
     )
     assert code == 0 and "sampling white" in err and (tmp_path / "t.png").exists()
+
+
+def test_render_points_a_broken_view_expression_at_the_manifest(project, tmp_path, capsys):
+    append(project / "shaderbench.toml", '\n[[views]]\nname = "bad"\nexpr = "undefined_thing"\n')
+    code, err = run(capsys, "render", project, "--views", "bad", "-o", tmp_path / "a.png")
+    assert code == 1 and "views[0].expr" in err and "phong.frag" not in err
+    assert not (tmp_path / "a.png").exists()
