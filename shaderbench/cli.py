@@ -65,6 +65,12 @@ def _positive_int(text: str) -> int:
     return n
 
 
+def _folder_arg(text: str) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a folder, got an empty path")
+    return Path(text)
+
+
 def _project(text: str) -> Path:
     return Path(text)
 
@@ -773,7 +779,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     project_arg(p)
     p.add_argument(
-        "--to", type=Path, metavar="DIR", help="the engine folder (default: [export] to)"
+        "--to", type=_folder_arg, metavar="DIR", help="the engine folder (default: [export] to)"
     )
     p.add_argument(
         "--layout",
@@ -811,7 +817,7 @@ def build_parser() -> argparse.ArgumentParser:
     project_arg(p)
     p.add_argument("logfile", metavar="LOGFILE", help="the driver's log; - reads stdin")
     p.add_argument(
-        "--to", type=Path, metavar="DIR", help="the export folder (default: [export] to)"
+        "--to", type=_folder_arg, metavar="DIR", help="the export folder (default: [export] to)"
     )
     p.add_argument(
         "--stage",
