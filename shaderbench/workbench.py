@@ -28,6 +28,7 @@ from shaderbench.geometry.transforms import look_at, model_matrix, normal_matrix
 from shaderbench.glsl.diagnostics import Diagnostic
 from shaderbench.glsl.linemap import SourceLocation
 from shaderbench.glsl.preprocess import Processed, preprocess
+from shaderbench.project import Camera as CameraSpec
 from shaderbench.project import Manifest, ModelTransform, load_manifest
 
 if TYPE_CHECKING:
@@ -67,15 +68,10 @@ SYSTEM_UNIFORMS = (
 
 
 @dataclass(frozen=True)
-class Camera:
-    """A perspective camera. ``position``/``target``/``up``: (3,) world-space vectors."""
-
-    position: tuple[float, float, float]
-    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
-    fov: float = 45.0
-    near: float = 0.1
-    far: float = 100.0
+class Camera(CameraSpec):
+    """The session's perspective camera: the manifest's ``[camera]`` description (fields:
+    ``position``/``target``/``up`` (3,) world-space vectors, ``fov`` degrees, ``near``,
+    ``far``) with the matrices and the orbit and zoom of the viewport."""
 
     def view_matrix(self) -> np.ndarray:
         return look_at(self.position, self.target, self.up)

@@ -38,21 +38,6 @@ CEL_EDGE_MARGIN = 1e-4
 CAMERA = (0.0, 0.0, 3.2)
 
 
-@pytest.fixture
-def gl(gl_context):
-    """The session context with a live framebuffer bound, checked for GL errors after the
-    test (conftest's ``ctx`` also fails on an error an earlier module left pending).
-
-    tests/test_instrument.py's ``renderer`` fixture releases the framebuffer it left bound;
-    moderngl's ``Framebuffer.clear`` re-binds that dead name afterwards, so the next draw of
-    any module raises GL_INVALID_OPERATION. Binding a live one first avoids it here.
-    """
-    stale = gl_context.error  # noqa: F841 -- reading it clears an earlier module's error
-    gl_context.detect_framebuffer(0).use()
-    yield gl_context
-    assert gl_context.error == "GL_NO_ERROR"
-
-
 def interior(mask: np.ndarray) -> np.ndarray:
     """Pixels whose 3x3 neighbourhood is all covered: no silhouette edge samples."""
     m = np.zeros_like(mask)
@@ -77,7 +62,7 @@ def sphere_points(rng: np.random.Generator, n: int = 4000) -> np.ndarray:
 # -- the GPU against the float64 references ---------------------------------------------
 @pytest.mark.gl
 @pytest.mark.parametrize("project", sorted(PROJECTS_UNDER_TEST))
-def test_gpu_matches_float64_reference(project, tmp_path, gl):
+def test_gpu_matches_float64_reference(project, tmp_path, ctx):
     """The interpolated normals and positions the GPU saw, through the float64 model: the
     final image within 1/255 and every listed term within float32 rounding."""
     reference, terms = PROJECTS_UNDER_TEST[project]
@@ -88,7 +73,7 @@ def test_gpu_matches_float64_reference(project, tmp_path, gl):
             f.write("".join(f'\n[[views]]\nname = "{t}"\n' for t in terms))
         f.write('\n[[views]]\nname = "n_in"\nexpr = "v_normal"\n'
                 '\n[[views]]\nname = "p_in"\nexpr = "v_world_pos"\n')  # fmt: skip
-    wb = Workbench(proj, ctx=gl, size=(160, 160))
+    wb = Workbench(proj, ctx=ctx, size=(160, 160))
     assert wb.manifest.reference == reference
     frame = wb.render(views=["n_in", "p_in", *terms])
     assert not [d for d in wb.all_diagnostics()], wb.all_diagnostics()
@@ -122,8 +107,8 @@ def test_gpu_matches_float64_reference(project, tmp_path, gl):
 
 @pytest.mark.gl
 @pytest.mark.parametrize("project", sorted(PROJECTS_UNDER_TEST))
-def test_project_checks_clean(project, gl):
-    wb = Workbench(PROJECTS / project, ctx=gl, size=(32, 32))
+def test_project_checks_clean(project, ctx):
+    wb = Workbench(PROJECTS / project, ctx=ctx, size=(32, 32))
     assert wb.check() == []
     frame = wb.render(views=wb.view_names())
     assert wb.all_diagnostics() == []  # every uniform has a value, every view exists
@@ -135,7 +120,7 @@ def test_project_checks_clean(project, gl):
 
 @pytest.mark.gl
 @pytest.mark.parametrize("project", sorted(PROJECTS_UNDER_TEST))
-def test_gpu_views_stay_finite_with_degenerate_uniforms(project, gl):
+def test_gpu_views_stay_finite_with_degenerate_uniforms(project, ctx):
     """What a stress test throws at the shaders: a zero light direction, the light straight
     at the camera from behind the sphere (V = L at the centre), exponent 0, roughness 0 and
     out-of-range material values. No view is NaN or Inf anywhere."""
@@ -145,7 +130,7 @@ def test_gpu_views_stay_finite_with_degenerate_uniforms(project, gl):
         {"u_light_dir": (1e-30, 0.0, 0.0), "u_bands": 0, "u_rim_width": -1.0},
         {"u_light_dir": (0.0, -1.0, 0.0), "u_roughness": 5.0, "u_metalness": -1.0},
     ]
-    wb = Workbench(PROJECTS / project, ctx=gl, size=(33, 33))
+    wb = Workbench(PROJECTS / project, ctx=ctx, size=(33, 33))
     names = wb.view_names()
     for case in cases:
         for name, value in case.items():

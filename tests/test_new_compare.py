@@ -28,21 +28,6 @@ SIZE = (48, 48)
 FOUR = ["phong_sphere", "blinn_phong", "cel_shading", "microfacet"]
 
 
-@pytest.fixture
-def gl(gl_context):
-    """The session context with a live framebuffer bound, checked for GL errors after the
-    test (conftest's ``ctx`` also fails on an error an earlier module left pending).
-
-    tests/test_instrument.py's ``renderer`` fixture releases the framebuffer it left bound;
-    moderngl's ``Framebuffer.clear`` re-binds that dead name afterwards, so the next draw of
-    any module raises GL_INVALID_OPERATION. Binding a live one first avoids it here.
-    """
-    stale = gl_context.error  # noqa: F841 -- reading it clears an earlier module's error
-    gl_context.detect_framebuffer(0).use()
-    yield gl_context
-    assert gl_context.error == "GL_NO_ERROR"
-
-
 # -- templates --------------------------------------------------------------------------
 def test_templates_equal_the_shipped_projects():
     """The package-data copies are the sample projects, byte for byte (after editing a
@@ -68,7 +53,7 @@ def test_unknown_template_and_bad_names():
 
 @pytest.mark.gl
 @pytest.mark.parametrize("template", sorted(TEMPLATES))
-def test_every_template_renders_like_its_project(template, tmp_path, gl):
+def test_every_template_renders_like_its_project(template, tmp_path, ctx):
     made = new_project("fresh", template, parent=tmp_path)
     assert made.path == tmp_path / "fresh" and made.path.is_dir()
     manifest = load_manifest(made.path)
@@ -81,7 +66,7 @@ def test_every_template_renders_like_its_project(template, tmp_path, gl):
     assert text.startswith("#") and 'name = "fresh"' in text
     images = []
     for folder in (made.path, PROJECTS / TEMPLATES[template]):
-        wb = Workbench(folder, ctx=gl, size=SIZE)
+        wb = Workbench(folder, ctx=ctx, size=SIZE)
         assert wb.check() == []
         images.append(wb.render().final)
         assert wb.all_diagnostics() == []
@@ -121,7 +106,7 @@ def test_cli_new_creates_and_validates(tmp_path, capsys):
 
 
 @pytest.mark.gl
-def test_new_with_a_primitive_and_a_mesh_file(tmp_path, gl):
+def test_new_with_a_primitive_and_a_mesh_file(tmp_path, ctx):
     made = new_project("torus", "microfacet", parent=tmp_path, mesh="torus")
     m = load_manifest(made.path)
     assert m.mesh.primitive == "torus" and m.camera is None  # the camera frames the mesh
@@ -134,7 +119,7 @@ def test_new_with_a_primitive_and_a_mesh_file(tmp_path, gl):
     assert not (made2.path / "tri.obj").exists()
     assert load_manifest(made2.path).mesh.file == obj.resolve()
     for folder in (made.path, made2.path):
-        wb = Workbench(folder, ctx=gl, size=SIZE)
+        wb = Workbench(folder, ctx=ctx, size=SIZE)
         final = wb.render().final
         assert (final[..., :3].max(-1) > 0.15).sum() > 100, folder
         wb.close()
@@ -147,7 +132,7 @@ def test_new_with_a_primitive_and_a_mesh_file(tmp_path, gl):
 
 # -- compare ----------------------------------------------------------------------------
 @pytest.mark.gl
-def test_compare_shares_the_first_projects_scene(tmp_path, gl):
+def test_compare_shares_the_first_projects_scene(tmp_path, ctx):
     """A project whose own light, camera and mesh differ renders exactly as the original
     when compared after phong_sphere: those come from the first project."""
     moved = tmp_path / "blinn_moved"
@@ -157,11 +142,11 @@ def test_compare_shares_the_first_projects_scene(tmp_path, gl):
     text = text.replace("position = [0.0, 0.0, 3.2]", "position = [2.0, 1.0, 4.0]")
     text = text.replace('primitive = "sphere"\nsegments = 96\nrings = 48', 'primitive = "cube"')
     (moved / "shaderbench.toml").write_text(text)
-    own = Workbench(moved, ctx=gl, size=SIZE)
+    own = Workbench(moved, ctx=ctx, size=SIZE)
     alone = own.render().rgba8
     own.close()
     projects = [PROJECTS / "phong_sphere", PROJECTS / "blinn_phong", moved]
-    results = compare_projects(projects, size=SIZE, ctx=gl)
+    results = compare_projects(projects, size=SIZE, ctx=ctx)
     assert [r.name for r in results] == ["phong_sphere", "blinn_phong", "blinn_phong"]
     assert results[0].shared == ()
     assert results[2].shared == ("u_light_dir", "u_light_color", "u_ambient_color")
