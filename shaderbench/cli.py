@@ -690,7 +690,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     project_arg(p, optional=True)
     scene_args(p)
-    p.set_defaults(func=cmd_open)
+    p.set_defaults(func=cmd_open, usage=p.format_usage)
 
     p = sub.add_parser(
         "check",
@@ -700,7 +700,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     project_arg(p)
     p.add_argument("--json", action="store_true", help="print diagnostics as JSON on stdout")
-    p.set_defaults(func=cmd_check)
+    p.set_defaults(func=cmd_check, usage=p.format_usage)
 
     p = sub.add_parser(
         "render",
@@ -728,7 +728,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="write each view's raw float32 (H, W, 4) array under its name",
     )
     scene_args(p)
-    p.set_defaults(func=cmd_render)
+    p.set_defaults(func=cmd_render, usage=p.format_usage)
 
     p = sub.add_parser(
         "watch",
@@ -754,7 +754,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="stop after N re-renders (default: run until Ctrl-C)",
     )
     scene_args(p)
-    p.set_defaults(func=cmd_watch)
+    p.set_defaults(func=cmd_watch, usage=p.format_usage)
 
     p = sub.add_parser(
         "inspect",
@@ -768,7 +768,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("y", type=int, help="row, from the top")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     scene_args(p)
-    p.set_defaults(func=cmd_inspect)
+    p.set_defaults(func=cmd_inspect, usage=p.format_usage)
 
     p = sub.add_parser(
         "export",
@@ -805,7 +805,7 @@ def build_parser() -> argparse.ArgumentParser:
         "each as <file>.bak-YYYYmmdd-HHMMSS",
     )
     p.add_argument("--dry-run", action="store_true", help="list what would change; write nothing")
-    p.set_defaults(func=cmd_export)
+    p.set_defaults(func=cmd_export, usage=p.format_usage)
 
     p = sub.add_parser(
         "map-log",
@@ -832,7 +832,7 @@ def build_parser() -> argparse.ArgumentParser:
         "layout's #define, else 0)",
     )
     p.add_argument("--json", action="store_true", help="print diagnostics as JSON on stdout")
-    p.set_defaults(func=cmd_map_log)
+    p.set_defaults(func=cmd_map_log, usage=p.format_usage)
 
     from shaderbench.templates import TEMPLATES
 
@@ -863,7 +863,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="PARENT",
         help="where to create NAME (default: the current folder)",
     )
-    p.set_defaults(func=cmd_new)
+    p.set_defaults(func=cmd_new, usage=p.format_usage)
 
     p = sub.add_parser(
         "compare",
@@ -880,7 +880,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="PRIMITIVE|FILE",
         help="render every project on this primitive or mesh file instead",
     )
-    p.set_defaults(func=cmd_compare)
+    p.set_defaults(func=cmd_compare, usage=p.format_usage)
 
     p = sub.add_parser(
         "bench",
@@ -912,7 +912,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the error the Pareto front uses: rmse (default), surface_rmse, max_abs, flip",
     )
     p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
-    p.set_defaults(func=cmd_bench)
+    p.set_defaults(func=cmd_bench, usage=p.format_usage)
 
     p = sub.add_parser(
         "stress",
@@ -938,7 +938,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="override a uniform under every case, e.g. --set u_kd=1",
     )
-    p.set_defaults(func=cmd_stress)
+    p.set_defaults(func=cmd_stress, usage=p.format_usage)
     return parser
 
 
@@ -954,7 +954,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except _UsageError as exc:
-        parser.print_usage(sys.stderr)
+        print(getattr(args, "usage", parser.format_usage)(), end="", file=sys.stderr)
         _error(str(exc))
         return 2
     except ShaderCompileError as exc:
