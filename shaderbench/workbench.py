@@ -977,12 +977,14 @@ class Workbench:
         changed = None if paths is None else {Path(p).resolve() for p in paths}
         report.changed = changed or set()
         everything = changed is None
-        manifest_path = self.manifest.path.resolve()
+        # After a file event, read sources with retries: an editor's save may be mid-way.
         read = None
-        if changed is not None:
+        if not everything:
             from shaderbench.watch import read_text_retry
 
             read = read_text_retry
+        recompile = everything
+        manifest_path = self.manifest.path.resolve()
         if everything or manifest_path in changed:  # type: ignore[operator]
             try:
                 new = _load_manifest_retrying(manifest_path)
@@ -1000,21 +1002,16 @@ class Workbench:
             if old.textures != new.textures:
                 self._drop_textures()
                 report.textures.update(new.textures)
-            stage_inputs = lambda m: (m.shaders, m.include_paths, m.defines)  # noqa: E731
-            if everything or stage_inputs(old) != stage_inputs(new):
-                report.compiled = self.compile(read)
+            stage_inputs = (old.shaders, old.include_paths, old.defines)
+            recompile |= stage_inputs != (new.shaders, new.include_paths, new.defines)
         if changed is not None:
-            stages = [*self.stages.values(), *self.attempted.values()]
-            shader_files = {f.resolve() for p in stages for f in p.files}
+            sources = [*self.stages.values(), *self.attempted.values()]
+            shader_files = {f.resolve() for p in sources for f in p.files}
             shader_files |= {
                 self.manifest.shaders.vertex.resolve(),
                 self.manifest.shaders.fragment.resolve(),
             }
-            if changed & shader_files and not report.compiled:
-                ok = self.compile(read)
-                report.compiled = ok
-                if not ok:
-                    report.errors.extend(d for d in self.diagnostics if d.is_error)
+            recompile |= bool(changed & shader_files)
             mesh_file = self._mesh_file()
             if mesh_file is not None and mesh_file.resolve() in changed:
                 self._drop_mesh()
@@ -1028,8 +1025,15 @@ class Workbench:
                     self._textures.pop(name).release()
                     report.textures.add(name)
                     self.generation += 1
-        elif not report.compiled:
-            report.compiled = self.compile()
+        if report.mesh:  # the mesh's own texture goes with it
+            for name, spec in self.manifest.textures.items():
+                if spec.from_mesh and name in self._textures:
+                    self._textures.pop(name).release()
+                    report.textures.add(name)
+        if recompile:
+            report.compiled = self.compile(read)
+            if not report.compiled:
+                report.errors.extend(d for d in self.diagnostics if d.is_error)
         return report
 
     # -- watching ------------------------------------------------------------------------
