@@ -218,3 +218,27 @@ def test_texture_change_reloads_only_the_texture(tmp_path, gl_context):
         assert (after[covered][:, 1] > after[covered][:, 0]).mean() > 0.9  # green now
     finally:
         w.close()
+
+
+def test_mesh_change_brings_its_own_new_texture(tmp_path, gl_context):
+    from conftest import PROJECTS
+    from PIL import Image
+
+    proj = tmp_path / "house"
+    shutil.copytree(PROJECTS / "baker_house", proj)
+    w = Workbench(proj, ctx=gl_context, size=(48, 40))
+    w.render()
+    w.watch()
+    try:
+        Image.new("RGB", (8, 8), (0, 0, 255)).save(proj / "blue.png")
+        mtl = proj / "house.mtl"
+        mtl.write_text(mtl.read_text().replace("house_diffuse.png", "blue.png"))
+        obj = proj / "house.obj"
+        atomic_write(obj, obj.read_text())  # the model is saved again with the new material
+        reports = wait_reload(w)
+        assert any(r.mesh for r in reports) and any("u_diffuse_map" in r.textures for r in reports)
+        after = w.render().final
+        covered = np.abs(after[..., :3] - np.array([0.55, 0.68, 0.82])).sum(axis=-1) > 0.05
+        assert (after[covered][:, 2] > after[covered][:, 0]).mean() > 0.9  # blue now
+    finally:
+        w.close()
