@@ -41,12 +41,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType, TracebackType
 
+from watchdog import events as _events
 from watchdog.events import (
-    EVENT_TYPE_ATTRIB,
     EVENT_TYPE_CLOSED,
     EVENT_TYPE_CREATED,
     EVENT_TYPE_DELETED,
-    EVENT_TYPE_EVENTS_LOST,
     EVENT_TYPE_MODIFIED,
     EVENT_TYPE_MOVED,
     FileSystemEvent,
@@ -57,6 +56,12 @@ from watchdog.observers.api import BaseObserver, ObservedWatch
 from watchdog.observers.polling import PollingObserver
 
 from shaderbench.errors import ProjectError
+
+#: watchdog >= 7 reports attribute changes and an overflowed kernel queue; older versions
+#: (the newest that installs on Python 3.10 is 6) never send them, and the names are
+#: harmless then.
+EVENT_TYPE_ATTRIB = getattr(_events, "EVENT_TYPE_ATTRIB", "attrib")
+EVENT_TYPE_EVENTS_LOST = getattr(_events, "EVENT_TYPE_EVENTS_LOST", "events_lost")
 
 __all__ = ["ProjectWatcher", "read_text_retry"]
 

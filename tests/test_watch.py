@@ -19,7 +19,6 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
-from watchdog.events import EventsLostEvent
 from watchdog.observers.inotify import InotifyObserver
 
 import shaderbench.watch as watch_module
@@ -260,6 +259,10 @@ def test_missing_folder_is_awaited_and_deleted_folder_recovers(root, make_watche
 
 
 def test_lost_events_report_every_watched_file(root, make_watcher):
+    events = pytest.importorskip("watchdog.events")
+    if not hasattr(events, "EventsLostEvent"):
+        pytest.skip("this watchdog (< 7) never reports lost events")
+    EventsLostEvent = events.EventsLostEvent
     a, b = shader(root, "a.frag"), shader(root, "b.vert")
     watcher = make_watcher([a, b])
     watcher._handler.dispatch(EventsLostEvent(str(root), is_directory=True))
@@ -502,8 +505,9 @@ def test_observer_thread_only_posts_to_the_condition(root):
 
     names = {name for _, name in calls}
     modules = {module for module, _ in calls}
-    assert "ProjectWatcher._on_event" in names
-    assert "Condition.notify_all" in names
+    short = {n.rsplit(".", 1)[-1] for n in names}  # Python 3.10 has no co_qualname
+    assert "_on_event" in short
+    assert "notify_all" in short
     # The condition and its lock, path construction (pathlib, os.fsdecode, posix.fspath,
     # sys.intern), the waiters' deque, and the test's own hook: nothing else.
     allowed = {"shaderbench.watch", "threading", "_thread", "collections", "builtins", "time"}

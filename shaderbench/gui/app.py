@@ -78,7 +78,13 @@ def run_gui(
 
     load_manifest(Path(project))  # a bad project fails here, before any window opens
 
-    from imgui_bundle import immapp
+    try:
+        from imgui_bundle import immapp
+    except ImportError as exc:
+        raise ContextError(
+            f"the workbench window needs imgui-bundle ({exc}): pip install imgui-bundle "
+            f"(wheels exist for Python 3.11 and newer). {_HEADLESS_HINT}"
+        ) from None
 
     from shaderbench.gui.state import AppState
 
