@@ -524,11 +524,15 @@ def cmd_compare(args: argparse.Namespace) -> int:
     _write_png(args.output, comparison_sheet(results))
     first = results[0]
     for r in results[1:]:
-        shared = ", ".join(("camera", "mesh", *r.shared))
-        print(f"{r.name}: {shared} from {first.name}", file=sys.stderr)
+        if r.ok:
+            shared = ", ".join(("camera", "mesh", *r.shared))
+            print(f"{r.name}: {shared} from {first.name}", file=sys.stderr)
+        else:
+            _print_diagnostics(r.diagnostics, Path.cwd())
+            print(f"{r.name}: does not render; its tile is a placeholder", file=sys.stderr)
     h, w = first.rgba8.shape[:2]
     print(f"wrote {args.output} ({len(results)} projects, {w}x{h} each)", file=sys.stderr)
-    return 0
+    return 0 if all(r.ok for r in results) else 1
 
 
 def _rich_console(stream: Any) -> Any:

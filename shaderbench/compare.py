@@ -47,6 +47,7 @@ class Compared:
     project : the folder as given; name : its manifest's name; reference : its float64
     model (or None); rgba8 : (H, W, 4) uint8, the final image; render_s : its draw time;
     shared : the uniforms taken from the first project (empty for the first itself).
+    diagnostics : why it could not be rendered (its tile is then a placeholder), else empty.
     """
 
     project: Path
@@ -55,6 +56,11 @@ class Compared:
     rgba8: np.ndarray
     render_s: float
     shared: tuple[str, ...] = ()
+    diagnostics: tuple[Diagnostic, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return not self.diagnostics
 
 
 def compare_projects(
@@ -68,8 +74,10 @@ def compare_projects(
 
     ``size`` (width, height) and ``mesh`` (a primitive name or a mesh file) override the
     first project's. All projects share one GL context (``ctx``, or one made for the
-    first). Raises ProjectError for a project that does not load and ShaderCompileError,
-    holding every failing project's diagnostics, when any does not compile.
+    first). Raises ProjectError for a project that does not load, and ShaderCompileError
+    when the first project (which sets the scene) does not compile. Any other project that
+    does not compile or render gets a placeholder tile and its diagnostics
+    (:attr:`Compared.diagnostics`), so the others are still compared.
     """
     from shaderbench.workbench import Workbench
 
@@ -81,14 +89,11 @@ def compare_projects(
         benches.append(first)
         for p in projects[1:]:
             benches.append(Workbench(p, ctx=first.ctx, mesh=mesh, size=first.size))
-        failed: list[Diagnostic] = []
-        for wb in benches:
-            if not wb.compile():
-                failed.extend(wb.diagnostics)
-        if failed:
-            bad = [wb.manifest.name for wb in benches if wb.program is None]
-            verb = "does" if len(bad) == 1 else "do"
-            raise ShaderCompileError(f"cannot compare: {', '.join(bad)} {verb} not compile", failed)
+        if not first.compile():
+            raise ShaderCompileError(
+                f"cannot compare: {first.manifest.name} (the scene's project) does not compile",
+                first.diagnostics,
+            )
         camera = first.camera  # the manifest's, or the one framing the first mesh
         scene = first.manifest
         light = {n: v for n, v in first.uniform_values().items() if is_scene_uniform(n)}
@@ -103,10 +108,26 @@ def compare_projects(
                     clear_color=scene.clear_color,
                 )
                 wb.set_camera(camera)
-                shared = tuple(n for n in light if n in wb.manifest.uniforms)
+                if not wb.compile():
+                    results.append(_placeholder(wb, given, first.size, wb.diagnostics))
+                    continue
+                assert wb.program is not None
+                shared = tuple(
+                    n for n in light if n in wb.manifest.uniforms and n in wb.program.uniforms
+                )
                 for n in shared:
                     wb.set_uniform(n, light[n])
-            frame = wb.render()
+            try:
+                frame = wb.render()
+            except ShaderCompileError as exc:
+                results.append(_placeholder(wb, given, first.size, exc.diagnostics))
+                continue
+            except ShaderbenchError as exc:
+                from shaderbench.glsl.diagnostics import Diagnostic
+
+                why = [Diagnostic("error", str(exc))]
+                results.append(_placeholder(wb, given, first.size, why))
+                continue
             results.append(
                 Compared(
                     project=Path(given),
@@ -123,6 +144,23 @@ def compare_projects(
             wb.close()
 
 
+def _placeholder(
+    wb: Workbench, given: Path | str, size: tuple[int, int], diagnostics: Sequence[Diagnostic]
+) -> Compared:
+    """A dark red tile for a project that could not be rendered."""
+    w, h = size
+    tile = np.empty((h, w, 4), dtype=np.uint8)
+    tile[...] = (70, 16, 16, 255)
+    return Compared(
+        project=Path(given),
+        name=wb.manifest.name,
+        reference=wb.manifest.reference,
+        rgba8=tile,
+        render_s=0.0,
+        diagnostics=tuple(d for d in diagnostics if d.is_error) or tuple(diagnostics),
+    )
+
+
 def comparison_sheet(results: Sequence[Compared], *, columns: int | None = None) -> np.ndarray:
     """The labelled image of a comparison: (H, W, 4) uint8, tiles at their render size.
 
@@ -133,7 +171,10 @@ def comparison_sheet(results: Sequence[Compared], *, columns: int | None = None)
 
     if not results:
         raise ValueError("comparison_sheet needs at least one result")
-    tiles: list[tuple[str, str, Any]] = [(r.name, r.project.as_posix(), r.rgba8) for r in results]
+    tiles: list[tuple[str, str, Any]] = [
+        (r.name, r.project.as_posix() if r.ok else "does not render: see the errors", r.rgba8)
+        for r in results
+    ]
     h, w = results[0].rgba8.shape[:2]
     n = len(results)
     return contact_sheet(tiles, tile_size=max(h, w), columns=columns or (n if n <= 4 else None))

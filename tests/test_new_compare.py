@@ -192,8 +192,10 @@ def test_cli_compare_errors(tmp_path, capsys):
     out = tmp_path / "x.png"
     assert main(["compare", str(PROJECTS / "phong_sphere"), str(broken), "-o", str(out)]) == 1
     err = capsys.readouterr().err
-    assert "blinn_phong.frag:" in err and "error" in err
-    assert not out.exists()
+    assert "blinn_phong.frag:" in err and "error" in err and "placeholder" in err
+    assert out.exists()  # the good projects are still compared, the broken one marked
+    assert main(["compare", str(broken), str(PROJECTS / "phong_sphere"), "-o", str(out)]) == 1
+    assert "blinn_phong.frag:" in capsys.readouterr().err  # the scene's project: no image
     assert main(["compare", str(PROJECTS / "phong_sphere")]) == 2  # -o is required
     assert main(["compare", str(tmp_path / "nosuch"), "-o", str(out)]) == 1
     assert "no such project folder" in capsys.readouterr().err
