@@ -36,12 +36,12 @@ def main() -> int:
     wb.render(views=TERMS)  # compile everything once
 
     def timed_pass(probes) -> float:
-        program, outputs = wb._program_for(probes)
-        wb._draw(program, outputs)  # warm: uniforms, VAO, target, machine code
+        program, outputs = wb.program_for(probes)
+        wb.draw_pass(program, outputs)  # warm: uniforms, VAO, target, machine code
         times = []
         for _ in range(args.frames):
             t0 = time.perf_counter()
-            wb._draw(program, outputs, read=False)
+            wb.draw_pass(program, outputs, read=False)
             times.append(time.perf_counter() - t0)
         return statistics.median(times)
 

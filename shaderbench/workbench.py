@@ -441,7 +441,7 @@ class Workbench:
             if view.probe is None or view.probe.kind != "expr":
                 continue
             try:
-                self._program_for([view.probe])
+                self.program_for([view.probe])
             except ShaderCompileError as exc:  # already at its [[views]] entry
                 problems.extend(exc.diagnostics)
             except ShaderbenchError as exc:
@@ -627,16 +627,16 @@ class Workbench:
         if size is not None and size != self.size:
             self.size_override = size
         wanted = [self.view(n) for n in (views or ()) if n != FINAL]
-        batches = self._batches([v.probe for v in wanted if v.probe is not None])
+        batches = self.probe_batches([v.probe for v in wanted if v.probe is not None])
         frame = Frame(final=np.zeros((0, 0, 4), np.float32))
         if not batches:
-            (final,), seconds = self._draw(*self._program_for(()))
+            (final,), seconds = self.draw_pass(*self.program_for(()))
             frame.final, frame.render_s, frame.pass_s = final, seconds, [seconds]
             return frame
         frame.passes = len(batches)
         for batch in batches:
-            program, outputs = self._program_for(batch)
-            images, seconds = self._draw(program, outputs)
+            program, outputs = self.program_for(batch)
+            images, seconds = self.draw_pass(program, outputs)
             frame.pass_s.append(seconds)
             if not frame.final.size:
                 frame.final = images[0]
@@ -652,7 +652,8 @@ class Workbench:
                 self.diagnostics,
             )
 
-    def _draw(
+    @_gl_current
+    def draw_pass(
         self,
         program: CompiledProgram,
         outputs: Sequence[tuple[Probe, int, str | None]],
@@ -806,7 +807,9 @@ class Workbench:
         raw = frame.final if name == FINAL else frame.views[name]
         return map_view(raw, v.glsl_type, v.mapping, v.range, overlays=overlays)
 
-    def _batches(self, probes: Sequence[Probe]) -> list[list[Probe]]:
+    def probe_batches(self, probes: Sequence[Probe]) -> list[list[Probe]]:
+        """``probes`` split into batches that fit one pass (``max_draw_buffers`` less the
+        shader's own outputs)."""
         info = self.shader_info
         first = 1
         if info is not None:
@@ -815,7 +818,8 @@ class Workbench:
         per = max(1, self.renderer.max_draw_buffers - first)
         return [list(probes[i : i + per]) for i in range(0, len(probes), per)]
 
-    def _program_for(
+    @_gl_current
+    def program_for(
         self, probes: Sequence[Probe]
     ) -> tuple[CompiledProgram, list[tuple[Probe, int, str | None]]]:
         """The last good program instrumented for ``probes`` (itself when there are none)."""
@@ -870,9 +874,9 @@ class Workbench:
         probes = [Probe(f"site{s.index}", "site", s.index) for s in sites]
         values: dict[str, np.ndarray] = {}
         final = None
-        for batch in self._batches(probes) or [[]]:
-            program, outputs = self._program_for(batch)
-            images, _ = self._draw(program, outputs, pixel=(x, y))
+        for batch in self.probe_batches(probes) or [[]]:
+            program, outputs = self.program_for(batch)
+            images, _ = self.draw_pass(program, outputs, pixel=(x, y))
             final = images[0][0, 0]
             for probe, location, _ in outputs:
                 values[probe.name] = images[location][0, 0]

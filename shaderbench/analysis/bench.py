@@ -296,16 +296,16 @@ def choose_timer(ctx: moderngl.Context) -> Timer:
 def time_frames(wb: Workbench, frames: int, timer: Timer, *, warmup: int = 0) -> list[float]:
     """Render ``warmup`` + ``frames`` frames of ``wb``'s plain program (no views, nothing
     read back); return the ``frames`` timed ones in seconds."""
-    program, outputs = wb._program_for(())
+    program, outputs = wb.program_for(())
     query = wb.ctx.query(time=True) if timer.kind == "gpu" else None
     out = []
     for i in range(warmup + frames):
         if query is not None:
             with query:
-                wb._draw(program, outputs, read=False)
+                wb.draw_pass(program, outputs, read=False)
             seconds = query.elapsed * 1e-9
         else:
-            _, seconds = wb._draw(program, outputs, read=False)
+            _, seconds = wb.draw_pass(program, outputs, read=False)
         if i >= warmup:
             out.append(seconds)
     if query is not None:

@@ -191,8 +191,8 @@ def supersampled(
         frame = big.render()
         rgb = box_downsample(frame.final[..., :3], factor)
         try:
-            program, outputs = big._program_for([Probe("_covered", "expr", "1.0", "float")])
-            images, _ = big._draw(program, outputs)
+            program, outputs = big.program_for([Probe("_covered", "expr", "1.0", "float")])
+            images, _ = big.draw_pass(program, outputs)
             covered = ~not_reached_mask(images[outputs[0][1]])
             coverage = box_downsample(covered[..., None].astype(np.float64), factor)[..., 0]
         except InstrumentError:

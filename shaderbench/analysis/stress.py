@@ -727,9 +727,9 @@ def _render_views(v: VariantWorkbench) -> tuple[np.ndarray, dict[str, np.ndarray
     probes = [*(w.probe for w in views), cover]
     final = None
     images: dict[str, np.ndarray] = {}
-    for batch in v._batches(probes):  # type: ignore[arg-type]
-        program, outputs = v._program_for(batch)
-        out, _ = v._draw(program, outputs)
+    for batch in v.probe_batches(probes):  # type: ignore[arg-type]
+        program, outputs = v.program_for(batch)
+        out, _ = v.draw_pass(program, outputs)
         if final is None:
             final = out[0]
         for probe, location, _ in outputs:
@@ -769,9 +769,9 @@ def _trace(v: VariantWorkbench, bad: np.ndarray, root: Path) -> list[Origin]:
     order = {p.name: k for k, p in enumerate(probes)}
     first = np.full(bad.shape, -1, dtype=np.int64)
     kind = np.zeros(bad.shape, dtype=np.int8)  # 1 NaN, 2 Inf
-    for batch in v._batches(probes):
-        program, outputs = v._program_for(batch)
-        images, _ = v._draw(program, outputs)
+    for batch in v.probe_batches(probes):
+        program, outputs = v.program_for(batch)
+        images, _ = v.draw_pass(program, outputs)
         for probe, location, glsl_type in sorted(outputs, key=lambda o: order[o[0].name]):
             nan, inf = _counts(images[location], components(glsl_type))
             fresh = bad & (first < 0)
