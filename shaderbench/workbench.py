@@ -681,7 +681,6 @@ class Workbench:
             self.renderer.draw,
             program,
             gpu,
-            {},
             textures,
             size=self.size,
             outputs=comps,

@@ -290,7 +290,6 @@ class Renderer:
         self,
         program: CompiledProgram,
         gpu: GpuMesh,
-        uniforms: Mapping[str, object],
         textures: Mapping[str, moderngl.Texture],
         *,
         size: tuple[int, int],
@@ -308,16 +307,15 @@ class Renderer:
 
         With ``pixel=(x, y)`` (from the top-left) only that texel is read back: (1, 1, 4);
         with ``read=False`` nothing is (benchmarks time the pass alone).
-        Locations above 0 are cleared to the views' not-reached marker first.
+        Pixels no fragment reached read the views' not-reached marker at locations above 0.
 
-        ``uniforms`` maps active uniform names to values (numbers, sequences, or numpy
-        matrices in row-major, column-vector convention); names the program does not use
-        are ignored. ``textures`` maps sampler uniform names to textures.
+        The program's uniforms are written beforehand (with :func:`uniform_bytes`);
+        ``textures`` maps sampler uniform names to textures.
         """
         ctx = self.ctx
         previous = ctx.fbo  # the GUI's screen: bound again when this draw is done
         try:
-            return self._draw(program, gpu, uniforms, textures, size, outputs, options, pixel, read)
+            return self._draw(program, gpu, textures, size, outputs, options, pixel, read)
         finally:
             if previous is not None and not isinstance(previous.mglo, moderngl.InvalidObject):
                 previous.use()
@@ -330,7 +328,6 @@ class Renderer:
         self,
         program: CompiledProgram,
         gpu: GpuMesh,
-        uniforms: Mapping[str, object],
         textures: Mapping[str, moderngl.Texture],
         size: tuple[int, int],
         outputs: int | Sequence[int],
@@ -343,10 +340,6 @@ class Renderer:
         samples = max(1, options.msaa) if len(comps) == 1 else 1
         tgt = self._target(size, comps, samples)
         vao = self.vertex_array(program, gpu)
-        for name, value in uniforms.items():
-            info = program.uniforms.get(name)
-            if info is not None and "sampler" not in info.glsl_type:
-                write_uniform(program.program[name], info, value)
         for unit, (name, tex) in enumerate(textures.items()):
             if name in program.uniforms:
                 tex.use(location=unit)
@@ -439,8 +432,3 @@ def uniform_bytes(info: UniformInfo, dimension: int, value: object) -> bytes:
     if dtype == "u4" and (flat < 0).any():
         raise ValueError(f"uniform {info.name} is {shape}: {value!r} is negative")
     return flat.astype(dtype).tobytes()
-
-
-def write_uniform(uniform: moderngl.Uniform, info: UniformInfo, value: object) -> None:
-    """Write ``value`` to an active uniform (see :func:`uniform_bytes`)."""
-    uniform.write(uniform_bytes(info, uniform.dimension, value))
