@@ -20,7 +20,15 @@ from shaderbench.geometry.mesh import ATTRIBUTES, Mesh
 from shaderbench.glsl.instrument import NOT_REACHED_BITS
 from shaderbench.render.program import CompiledProgram, UniformInfo
 
-__all__ = ["DrawOptions", "Frame", "GpuMesh", "Renderer", "TextureOptions", "to_rgba8"]
+__all__ = [
+    "DrawOptions",
+    "Frame",
+    "GpuMesh",
+    "Renderer",
+    "TextureOptions",
+    "to_rgba8",
+    "uniform_bytes",
+]
 
 _GL_SRGB8_ALPHA8 = 0x8C43
 #: The float whose bits are ``glsl.instrument.NOT_REACHED_BITS`` (a quiet-NaN payload).
