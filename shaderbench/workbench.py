@@ -28,8 +28,8 @@ from shaderbench.geometry.transforms import look_at, model_matrix, normal_matrix
 from shaderbench.glsl.diagnostics import Diagnostic
 from shaderbench.glsl.linemap import SourceLocation
 from shaderbench.glsl.preprocess import Processed, preprocess
+from shaderbench.project import SYSTEM_UNIFORMS, Manifest, ModelTransform, load_manifest
 from shaderbench.project import Camera as CameraSpec
-from shaderbench.project import Manifest, ModelTransform, load_manifest
 
 if TYPE_CHECKING:
     import moderngl
@@ -54,17 +54,6 @@ __all__ = [
 
 #: The name of the view that shows the shader's own output.
 FINAL = "final"
-
-#: System uniforms the workbench sets when a program declares them (docs/glsl-contract.md).
-SYSTEM_UNIFORMS = (
-    "u_model",
-    "u_view",
-    "u_projection",
-    "u_normal_matrix",
-    "u_camera_pos",
-    "u_time",
-    "u_resolution",
-)
 
 
 @dataclass(frozen=True)
@@ -169,10 +158,6 @@ class ReloadReport:
     mesh: bool = False
     textures: set[str] = field(default_factory=set)
     errors: list[Diagnostic] = field(default_factory=list)
-
-    @property
-    def anything(self) -> bool:
-        return self.manifest or self.compiled or self.mesh or bool(self.textures)
 
 
 def parse_value(text: str) -> float | int | bool | tuple[float, ...]:

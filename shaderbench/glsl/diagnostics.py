@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from shaderbench.glsl.linemap import LineMap
@@ -19,7 +19,6 @@ __all__ = [
     "Diagnostic",
     "RawDiagnostic",
     "diagnostics_to_json",
-    "format_diagnostics",
     "map_raw",
 ]
 
@@ -173,15 +172,5 @@ def map_raw(
     return out
 
 
-def format_diagnostics(
-    diagnostics: Sequence[Diagnostic], root: Path | None = None, *, color: bool = False
-) -> str:
-    return "\n".join(d.format(root, color=color) for d in diagnostics)
-
-
 def diagnostics_to_json(diagnostics: Sequence[Diagnostic], root: Path | None = None) -> str:
     return json.dumps([d.to_dict(root) for d in diagnostics], indent=2)
-
-
-def with_stage(diagnostics: Iterable[Diagnostic], stage: str) -> list[Diagnostic]:
-    return [replace(d, stage=stage) for d in diagnostics]

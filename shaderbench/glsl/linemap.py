@@ -65,21 +65,6 @@ class LineMap:
     def extend(self, locations: Iterable[SourceLocation | None]) -> None:
         self._entries.extend(locations)
 
-    def compose(self, inner: LineMap) -> LineMap:
-        """Chain two maps: ``self`` maps a text B onto a text A whose ``inner`` maps A to files.
-
-        ``self``'s locations must use line numbers of A (their ``file`` is ignored).
-        """
-        return LineMap(None if loc is None else inner.lookup(loc.line) for loc in self._entries)
-
-    def files(self) -> list[Path]:
-        """Every file the map refers to, in order of first appearance."""
-        seen: dict[Path, None] = {}
-        for loc in self._entries:
-            if loc is not None:
-                seen.setdefault(loc.file, None)
-        return list(seen)
-
     def to_json(self, root: Path | None = None) -> list[list[object] | None]:
         """A JSON-friendly list ``[[file, line] | null, ...]``; files relative to ``root``."""
         out: list[list[object] | None] = []

@@ -11,7 +11,6 @@ import moderngl
 
 from shaderbench.errors import ShaderCompileError
 from shaderbench.glsl.diagnostics import Diagnostic, map_raw
-from shaderbench.glsl.linemap import LineMap
 from shaderbench.glsl.logparse import parse_log, split_moderngl_error
 from shaderbench.glsl.preprocess import Processed
 from shaderbench.render.gltypes import glsl_type_name
@@ -189,13 +188,3 @@ class ProgramCache:
             if isinstance(item, CompiledProgram):
                 item.release()
         self._items.clear()
-
-
-def identity_stage(code: str, name: str = "<generated>") -> Processed:
-    """Wrap generated GLSL (no files) as a :class:`Processed` for :func:`compile_program`."""
-    from pathlib import Path
-
-    n = code.count("\n") + 1
-    return Processed(
-        code=code, line_map=LineMap.identity(Path(name), n), main=Path(name), version=None
-    )
