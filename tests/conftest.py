@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -69,3 +70,11 @@ def ctx(gl_context):
 @pytest.fixture
 def phong_project() -> Path:
     return PROJECTS / "phong_sphere"
+
+
+@pytest.fixture
+def project(tmp_path, phong_project) -> Path:
+    """A writable copy of projects/phong_sphere (tests that edit files use this)."""
+    dst = tmp_path / "phong"
+    shutil.copytree(phong_project, dst)
+    return dst

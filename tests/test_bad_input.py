@@ -3,7 +3,6 @@ nothing the user has is overwritten (findings of a QA pass, kept as tests)."""
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
@@ -11,13 +10,6 @@ import pytest
 from shaderbench.cli import main
 
 pytestmark = pytest.mark.gl
-
-
-@pytest.fixture
-def project(tmp_path, phong_project) -> Path:
-    dst = tmp_path / "phong"
-    shutil.copytree(phong_project, dst)
-    return dst
 
 
 def run(capsys, *argv: str) -> tuple[int, str]:

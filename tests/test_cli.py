@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -14,13 +13,6 @@ from PIL import Image
 from shaderbench.cli import main
 
 pytestmark = pytest.mark.gl
-
-
-@pytest.fixture
-def project(tmp_path, phong_project) -> Path:
-    dst = tmp_path / "phong"
-    shutil.copytree(phong_project, dst)
-    return dst
 
 
 def replace_in(path: Path, old: str, new: str) -> int:

@@ -11,7 +11,6 @@ import io
 import json
 import os
 import re
-import shutil
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -112,13 +111,6 @@ def replace_once(path: Path, old: str, new: str) -> None:
     text = path.read_text()
     assert text.count(old) == 1, old
     path.write_text(text.replace(old, new))
-
-
-@pytest.fixture
-def project(tmp_path, phong_project) -> Path:
-    dst = tmp_path / "phong"
-    shutil.copytree(phong_project, dst)
-    return dst
 
 
 @pytest.fixture

@@ -24,13 +24,6 @@ TAIL = "    frag_color = vec4(color, 1.0);"
 
 
 @pytest.fixture
-def project(tmp_path, phong_project) -> Path:
-    dst = tmp_path / "phong"
-    shutil.copytree(phong_project, dst)
-    return dst
-
-
-@pytest.fixture
 def wb(project, gl_context):
     w = Workbench(project, ctx=gl_context, size=SIZE)
     assert w.compile()

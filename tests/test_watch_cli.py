@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -47,13 +46,6 @@ def wait_for(predicate, timeout: float = 20.0) -> None:
 
 def centre(path: Path) -> tuple[int, ...]:
     return tuple(np.asarray(Image.open(path))[16, 16, :3].tolist())
-
-
-@pytest.fixture
-def project(tmp_path, phong_project) -> Path:
-    dst = tmp_path / "phong"
-    shutil.copytree(phong_project, dst)
-    return dst
 
 
 def test_watch_rerenders_on_save_and_reports_errors(project, tmp_path):
