@@ -288,6 +288,9 @@ class Workbench:
         self._info: ShaderInfo | None = None
         self._info_key: str | None = None
         self._views_cache: list[View] | None = None
+        #: (program key, probes) -> instrumented program and its outputs
+        self._instrumented: dict[tuple[str, tuple[Probe, ...]], tuple[Any, list[Any]]] = {}
+        self._mesh_bounds: tuple[np.ndarray, np.ndarray] = (np.zeros(3), np.zeros(3))
 
     # -- GL objects, made on first use ---------------------------------------------------
     @property
@@ -318,6 +321,8 @@ class Workbench:
     def _forget_program(self, program: CompiledProgram) -> None:
         if self._gpu_mesh is not None:
             self._gpu_mesh.forget(program.program)
+        for key in [k for k, (p, _) in self._instrumented.items() if p is program]:
+            del self._instrumented[key]
 
     # -- settings ------------------------------------------------------------------------
     @property
@@ -466,6 +471,7 @@ class Workbench:
                 Diagnostic("warning", w, mesh.source, stage="mesh") for w in warnings
             ]
             self.mesh = mesh
+            self._mesh_bounds = mesh.bounds()  # once: framing reads it every frame
             self._gpu_mesh = self.renderer.upload_mesh(mesh)
         return self._gpu_mesh
 
@@ -530,8 +536,7 @@ class Workbench:
         from shaderbench.geometry.framing import frame_mesh
 
         self._ensure_mesh()
-        assert self.mesh is not None
-        lo, hi = self.mesh.bounds()
+        lo, hi = self._mesh_bounds
         corners = np.array(
             [[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
         )
@@ -812,6 +817,10 @@ class Workbench:
         assert self.program is not None
         if not probes:
             return self.program, []
+        key = (self.program.key, tuple(probes))
+        held = self._instrumented.get(key)
+        if held is not None:  # a GUI re-renders the same views often: no re-instrumenting
+            return held
         frag = self.stages["fragment"]
         inst = instrument(frag.code, frag.line_map, probes)
         stages = {
@@ -839,7 +848,11 @@ class Workbench:
                 for p in exprs
             ]
             raise ShaderCompileError(diagnostics[0].message, diagnostics) from None
-        return program, [(o.probe, o.location, o.glsl_type) for o in inst.outputs]
+        result = program, [(o.probe, o.location, o.glsl_type) for o in inst.outputs]
+        if len(self._instrumented) >= 64:
+            self._instrumented.clear()
+        self._instrumented[key] = result
+        return result
 
     @_gl_current
     def inspect(self, x: int, y: int) -> list[InspectRow]:
