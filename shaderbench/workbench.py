@@ -235,15 +235,14 @@ def _contract_warnings(stages: dict[str, Processed]) -> list[Diagnostic]:
 def _load_manifest_retrying(path: Path, attempts: int = 5, delay: float = 0.01) -> Manifest:
     """load_manifest, retried while the file is missing or empty: an editor's atomic save
     (rename over the target) or truncate-then-write can be caught in the middle."""
-    for attempt in range(attempts):
+    for _ in range(attempts - 1):
         try:
             return load_manifest(path)
-        except ProjectError as exc:
-            missing = not path.exists() or path.stat().st_size == 0
-            if not missing or attempt == attempts - 1:
-                raise exc from None
+        except ProjectError:
+            if path.exists() and path.stat().st_size > 0:
+                raise  # a real error in the file, not a save caught mid-way
             time.sleep(delay)
-    raise AssertionError("unreachable")
+    return load_manifest(path)
 
 
 class Workbench:

@@ -247,8 +247,10 @@ def test_cli_views_all(tmp_path, phong_project, capsys):
         main(["render", str(phong_project), "--size", "32x32", "--views", "all", "-o", str(out)])
         == 0
     )
-    assert "7 views... " not in capsys.readouterr().err
-    assert out.exists()
+    # every view of main() (N, L, V, R, diffuse, specular, color) and final, in one pass
+    assert "8 views in 1 pass" in capsys.readouterr().err
+    img = np.asarray(Image.open(out))
+    assert img.shape[1] > 4 * 32  # a sheet of several tiles, not the final image alone
 
 
 def test_cli_unknown_view_is_a_usage_error(tmp_path, phong_project, capsys):
