@@ -10,8 +10,14 @@ The mouse moves in every frame, as a hand drags, so every frame renders the valu
 previous one set; a phase's time is the wall clock over its frames divided by their number:
 everything a user waits for (the render, the views' display, ImGui, the swap).
 
-Prints both ms/frame, the views rendered, and as the last line ``ratio R`` (all views /
-final only). Goal (issue 16): R <= 1.5.
+Prints both ms/frame, the views rendered, where each phase's frame goes (the app's update:
+the render, the views' display and the upload, in ``pre_new_frame``; the panels; ImGui's draw
+of the window and the swap, from ``before_imgui_render`` to ``after_swap``), and as the last
+line ``ratio R`` (all views / final only). Goal (issue 16): R <= 1.5.
+
+On llvmpipe under Xvfb, ImGui's draw of the window costs about the same in both phases and
+grows with the window's pixels (``--window 800x500`` shows it): software rasterization of
+the panels, not the workbench's work.
 """
 
 from __future__ import annotations
@@ -23,12 +29,11 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-WINDOW = (1600, 1000)
 SLIDER = "**/##u_kd"
 VIEWS_WINDOW = "Views"
 
@@ -41,6 +46,47 @@ def wait_for(ctx: Any, condition: Any, what: str, timeout_s: float = 60.0) -> No
         ctx.yield_()
 
 
+class FrameClock:
+    """Timestamps from hello_imgui's callbacks: where each frame's time goes."""
+
+    PARTS: ClassVar[dict[str, str]] = {
+        "update": "the app's update (render, views' display, upload)",
+        "panels": "the panels (ImGui widgets)",
+        "draw": "ImGui's draw of the window and the swap",
+    }
+
+    def __init__(self) -> None:
+        self.marks: list[tuple[str, float]] = []
+
+    def hook(self, callbacks: Any) -> None:
+        pre = callbacks.pre_new_frame
+
+        def pre_new_frame() -> None:
+            self.marks.append(("frame", time.perf_counter()))
+            pre()
+            self.marks.append(("updated", time.perf_counter()))
+
+        callbacks.pre_new_frame = pre_new_frame
+        callbacks.before_imgui_render = lambda: self.marks.append(("panels", time.perf_counter()))
+        callbacks.after_swap = lambda: self.marks.append(("swapped", time.perf_counter()))
+
+    def split(self, start: float, end: float) -> dict[str, float]:
+        """Median milliseconds of each part over the frames between ``start`` and ``end``."""
+        parts: dict[str, list[float]] = {k: [] for k in self.PARTS}
+        last: dict[str, float] = {}
+        for kind, t in self.marks:
+            if not start <= t <= end:
+                continue
+            if kind == "updated" and "frame" in last:
+                parts["update"].append(t - last["frame"])
+            elif kind == "panels" and "updated" in last:
+                parts["panels"].append(t - last["updated"])
+            elif kind == "swapped" and "panels" in last:
+                parts["draw"].append(t - last["panels"])
+            last[kind] = t
+        return {k: statistics.median(v) * 1000.0 if v else 0.0 for k, v in parts.items()}
+
+
 def set_views_visible(visible: bool) -> None:
     from imgui_bundle import hello_imgui
 
@@ -51,9 +97,12 @@ def set_views_visible(visible: bool) -> None:
     raise RuntimeError("no Views window in the layout")
 
 
-def drag(ctx: Any, state: Any, frames: int) -> tuple[float, int, int, set[str], float]:
+Result = tuple[float, int, int, set[str], float, float]
+
+
+def drag(ctx: Any, state: Any, frames: int) -> Result:
     """Drag the slider, moving every frame; (seconds, frames, renders, views rendered,
-    median milliseconds of the render itself)."""
+    median milliseconds of the render itself, when it started)."""
     from imgui_bundle import imgui
 
     info = ctx.item_info(SLIDER)
@@ -82,14 +131,16 @@ def drag(ctx: Any, state: Any, frames: int) -> tuple[float, int, int, set[str], 
     render_ms = statistics.median(state.perf.render_ms) if state.perf.render_ms else 0.0
     ctx.mouse_up(0)
     ctx.yield_(2)
-    return took, frames, renders, views, render_ms
+    return took, frames, renders, views, render_ms, start
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=60)
     ap.add_argument("--project", type=Path, default=ROOT / "projects" / "phong_sphere")
+    ap.add_argument("--window", default="1600x1000", help="window size, WxH")
     args = ap.parse_args(argv)
+    window = tuple(int(v) for v in args.window.lower().split("x"))
     from imgui_bundle.immapp import testing
 
     from shaderbench.frontends.gui.app import build_runner_params
@@ -99,7 +150,8 @@ def main(argv: list[str] | None = None) -> int:
     tmp = Path(tempfile.mkdtemp(prefix="sb-gui-drag-"))
     project = tmp / args.project.name
     shutil.copytree(args.project, project)
-    results: dict[str, tuple[float, int, int, set[str], float]] = {}
+    results: dict[str, Result] = {}
+    clock = FrameClock()
     errors: list[BaseException] = []
 
     def body(ctx: Any, state: AppState) -> None:
@@ -120,10 +172,11 @@ def main(argv: list[str] | None = None) -> int:
         except BaseException as exc:  # reported after the window closed
             errors.append(exc)
 
-    with VirtualDisplay(WINDOW, set_env=True):
+    with VirtualDisplay(window, set_env=True):
         state = AppState(project)
-        params, addons = build_runner_params(state, window_size=WINDOW, fps_max=0.0)
+        params, addons = build_runner_params(state, window_size=window, fps_max=0.0)
         params.fps_idling.enable_idling = False
+        clock.hook(params.callbacks)
         testing.run(
             test_function=lambda ctx: body(ctx, state),
             runner_params=params,
@@ -133,13 +186,13 @@ def main(argv: list[str] | None = None) -> int:
     shutil.rmtree(tmp, ignore_errors=True)
     if errors:
         raise errors[0]
-    (t_all, n_all, r_all, views, q_all) = results["all"]
-    (t_fin, n_fin, r_fin, _, q_fin) = results["final"]
+    (t_all, n_all, r_all, views, q_all, s_all) = results["all"]
+    (t_fin, n_fin, r_fin, _, q_fin, s_fin) = results["final"]
     for what, renders, frames in (("all views", r_all, n_all), ("final only", r_fin, n_fin)):
         if renders < frames // 2:
             print(f"  note: {what}: only {renders} renders in {frames} frames")
     ms_all, ms_fin = t_all / n_all * 1000.0, t_fin / n_fin * 1000.0
-    print(f"GUI slider drag, {args.project.name}, window {WINDOW[0]}x{WINDOW[1]} on Xvfb")
+    print(f"GUI slider drag, {args.project.name}, window {window[0]}x{window[1]} on Xvfb")
     print(
         f"  all views ({len(views) + 1}: final, {', '.join(sorted(views))}): "
         f"{ms_all:.1f} ms/frame over {n_all} frames ({r_all} renders; the render and its "
@@ -149,6 +202,10 @@ def main(argv: list[str] | None = None) -> int:
         f"  final only: {ms_fin:.1f} ms/frame over {n_fin} frames ({r_fin} renders; the "
         f"render and its display {q_fin:.1f} ms median)"
     )
+    split_all, split_fin = clock.split(s_all, s_all + t_all), clock.split(s_fin, s_fin + t_fin)
+    print("  median ms per frame: all views | final only")
+    for key, what in FrameClock.PARTS.items():
+        print(f"    {what}: {split_all[key]:.1f} | {split_fin[key]:.1f}")
     verdict = "ok" if ms_all <= 1.5 * ms_fin else "NOT MET"
     print(f"  goal: all views <= 1.5x final only: {verdict}")
     print(f"ratio {ms_all / ms_fin:.2f}")

@@ -124,3 +124,48 @@ def test_a_view_without_statistics_yet_samples_its_thumbnail(wb):
     # the estimate of the not-reached count is of the right size (every 4th texel, x16)
     exact = wb.display_view("diffuse", eager).not_reached
     assert abs(shown.not_reached - exact) < 0.1 * exact
+
+
+def test_membership_reads_nothing_back(wb, monkeypatch):
+    from shaderbench.render.renderer import PassTargets
+
+    kept = wb.render(views=["N", "diffuse"], display=True)
+
+    def no_read(self, location):
+        raise AssertionError("a membership test read a view back")
+
+    monkeypatch.setattr(PassTargets, "read", no_read)
+    assert "N" in kept.views and "diffuse" in kept.views
+    assert "final" not in kept.views and "specular" not in kept.views
+    assert "N" in kept.views.keys() and sorted(kept.views) == ["N", "diffuse"]
+
+
+@pytest.mark.parametrize("views", [[], ["N", "specular"]])
+@pytest.mark.parametrize("msaa", [1, 4])
+def test_final_straight_into_8_bits_is_the_display_pass_image(wb, views, msaa):
+    from dataclasses import replace
+
+    if msaa > 1:
+        m = wb.manifest
+        wb._session.set_loaded(replace(m, render=replace(m.render, msaa=msaa)))
+        wb._session.changed()
+    full = wb.render(views=views, display=True)
+    want = full.rgba8
+    straight = wb.render(views=views, display=True, raw_final=False)
+    got = straight.rgba8
+    assert got.shape == want.shape == (SIZE[1], SIZE[0], 4)
+    assert got.std() > 10  # a lit sphere, not a flat image
+    # the same GL conversion to 8 bits, from the pass itself instead of a display pass;
+    # with MSAA the samples are averaged after it (in 8 bits), not before: within 1/255
+    if msaa == 1:
+        np.testing.assert_array_equal(got, want)
+    else:
+        assert np.abs(got.astype(int) - want).max() <= 1
+        assert (got != want).mean() < 0.05
+    for name in views:  # the views of the pass are float and mapped as before
+        np.testing.assert_array_equal(straight.display[name].pixels, full.display[name].pixels)
+        assert wb.view_value(name, straight, 48, 36) == wb.view_value(name, full, 48, 36)
+    with pytest.raises(RenderError, match="8 bits"):
+        straight.final  # noqa: B018
+    with pytest.raises(RenderError, match="8 bits"):
+        straight.texel("final", 48, 36)

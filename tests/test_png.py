@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import io
+import zlib
 
 import numpy as np
 import pytest
 from PIL import Image
 
-from shaderbench.imaging.png import encode_png
+from shaderbench.imaging.png import PARALLEL_MIN_BYTES, deflate, encode_png
 
 
 @pytest.mark.parametrize("level", [0, 1, 3, 4, 6, 9])
@@ -43,3 +44,29 @@ def test_bad_level(level):
 def test_bad_shape(shape):
     with pytest.raises(ValueError, match="expected"):
         encode_png(np.zeros(shape, np.uint8))
+
+
+@pytest.mark.parametrize("level", [0, 1, 2, 3, 6, 9])
+@pytest.mark.parametrize("pieces", [1, 2, 3, 4])
+def test_deflate_in_pieces_is_one_zlib_stream(rng, level, pieces):
+    data = rng.integers(0, 256, PARALLEL_MIN_BYTES + 12345, dtype=np.uint8).tobytes()
+    data = data[:100_000] + bytes(len(data) - 100_000)  # a compressible tail too
+    stream = deflate(data, level, pieces)
+    assert stream[:2] == zlib.compress(b"", level)[:2]  # the header zlib itself writes
+    assert zlib.decompress(stream) == data
+    whole = zlib.decompressobj()
+    assert whole.decompress(stream) == data and whole.eof and not whole.unused_data
+
+
+def test_large_image_deflated_in_pieces_decodes_in_pillow(rng):
+    pixels = rng.integers(0, 256, (300, 512, 4), dtype=np.uint8)
+    pixels[100:] = (20, 20, 26, 255)
+    data = encode_png(pixels, 1)
+    with Image.open(io.BytesIO(data)) as im:
+        np.testing.assert_array_equal(np.asarray(im), pixels)
+    assert len(data) < len(encode_png(pixels, 0))  # the flat part compressed
+
+
+def test_small_data_is_zlibs_own_result():
+    data = bytes(range(256)) * 100
+    assert deflate(data, 1, 4) == zlib.compress(data, 1)

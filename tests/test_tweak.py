@@ -65,8 +65,11 @@ def test_literal_save_draws_without_a_compile_then_compiles_when_idle(wb, monkey
     assert sphere.sum() > 1000
     scaled = before[..., :3] * np.float32(0.25)
     assert np.abs(tweaked.final[sphere, :3] - scaled[sphere]).max() < 1e-5
-    assert wb.idle()  # now the text is compiled for real
-    assert not wb.tweaking and len(compiles) == 1 and "color * 0.25" in compiles[0]
+    assert wb.idle()  # now the text is compiled for real, and drawn once with the views
+    # of the last frame (its instrumented copy compiled too), so the next frame waits for
+    # no compile
+    assert not wb.tweaking and len(compiles) == 2 and "color * 0.25" in compiles[0]
+    assert "color * 0.25" in compiles[1] and compiles[1] != compiles[0]
     assert wb.program is not program
     real = wb.render(views=["diffuse"])
     np.testing.assert_allclose(real.final, tweaked.final, atol=1e-6)

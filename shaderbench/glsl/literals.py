@@ -38,7 +38,9 @@ rewritten text keeps the line numbers of the original.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -339,12 +341,21 @@ def _analyse(code: str, tokens: list[Token]) -> tuple[list[Literal], int]:
     return found, at
 
 
+@functools.lru_cache(maxsize=16)
+def _scanned(code: str) -> tuple[tuple[Token, ...], tuple[Literal, ...], int]:
+    """``code``'s tokens, literals and uniforms' place, kept for the last few texts: tweak
+    mode compares each save with the same base text (its twin's), stage by stage."""
+    tokens = tokenize(code)
+    found, at = _analyse(code, tokens)
+    return tuple(tokens), tuple(found), at
+
+
 def find_literals(code: str) -> list[Literal]:
     """Every numeric literal of ``code``, in order, each with why it cannot be a uniform.
 
     Raises ``glsl._scan.ScanError`` (a ``ValueError``) on an unterminated comment.
     """
-    return _analyse(code, tokenize(code))[0]
+    return list(_scanned(code)[1])
 
 
 def _blocked(lit: Literal, why: str) -> Literal:
@@ -368,7 +379,7 @@ def tweak_source(code: str, tag: str = "") -> TweakSource:
     declaring the same uniform would share it. Raises ``ScanError`` on an unterminated
     comment.
     """
-    found, at = _analyse(code, tokenize(code))
+    _, found, at = _scanned(code)
     literals = tuple(lit for lit in found if lit.tweakable)
     if not literals:
         return TweakSource(code, {}, ())
@@ -408,7 +419,7 @@ def _same_value(a: Literal, b: Literal) -> bool:
     return a.value == b.value
 
 
-def _structure_difference(old: list[Token], new: list[Token]) -> str:
+def _structure_difference(old: Sequence[Token], new: Sequence[Token]) -> str:
     """Empty when the token streams match but for numbers; else where they first differ."""
     for a, b in zip(old, new, strict=False):
         if a.kind == PP and b.kind == PP and a.text != b.text:
@@ -428,14 +439,13 @@ def diff_literals(old: str, new: str, tag: str = "") -> LiteralDiff:
     ``tweak_source(old, tag)``, whose program the values are for).
     """
     try:
-        old_tokens, new_tokens = tokenize(old), tokenize(new)
+        old_tokens, old_lits, _ = _scanned(old)
+        new_tokens, new_lits, _ = _scanned(new)
     except ScanError as exc:
         return LiteralDiff(False, reason=f"line {exc.line}: {exc}")
     problem = _structure_difference(old_tokens, new_tokens)
     if problem:
         return LiteralDiff(False, reason=problem)
-    old_lits = _analyse(old, old_tokens)[0]
-    new_lits = _analyse(new, new_tokens)[0]
     changes: list[LiteralChange] = []
     values: dict[str, float | int] = {}
     n = 0

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from shaderbench.core.errors import RenderError
 from shaderbench.render.renderer import PassTargets
 from shaderbench.render.viewpass import DisplayView
 
@@ -37,6 +38,10 @@ class _KeptViews(Mapping[str, np.ndarray]):
             held = self._read[name] = targets.read(location)
         return held
 
+    def __contains__(self, name: object) -> bool:
+        # Mapping's own __contains__ would look the item up: read the whole view back
+        return name != "final" and name in self._frame.sources
+
     def __iter__(self) -> Iterator[str]:
         return (n for n in self._frame.sources if n != "final")
 
@@ -51,7 +56,8 @@ class DisplayFrame:
     size : (width, height)
     display : name -> :class:`DisplayView` (``final`` and each view): RGBA8 textures and
         what their mappings did
-    sources : name -> (pass, location) where the raw values are
+    sources : name -> (pass, location) where the raw values are (no ``final`` when it was
+        drawn straight into 8 bits: ``Workbench.render(raw_final=False)``)
     shown : view name -> (value channels, display size or None): how it was mapped
     render_s, passes, pass_s : as :class:`Frame` (the display passes included)
     overlays : whether the views' displays show the NaN/Inf/negative overlays
@@ -72,7 +78,7 @@ class DisplayFrame:
     def final(self) -> np.ndarray:
         """(H, W, 4) float32, the program's output, read back on first use."""
         if self._final is None:
-            targets, location = self.sources["final"]
+            targets, location = self._source("final")
             self._final = targets.read(location)
         return self._final
 
@@ -91,5 +97,16 @@ class DisplayFrame:
     def texel(self, name: str, x: int, y: int) -> np.ndarray:
         """The raw (4,) float32 of view ``name`` (or ``final``) at (x, y) from the top-left:
         a 1x1 read of the kept pass."""
-        targets, location = self.sources[name]
+        targets, location = self._source(name)
         return targets.read_texel(location, x, y)
+
+    def _source(self, name: str) -> tuple[PassTargets, int]:
+        held = self.sources.get(name)
+        if held is None and name == "final" and "final" in self.display:
+            raise RenderError(
+                "this frame's final image was drawn into 8 bits for a file (raw_final=False):"
+                " it has no float values to read"
+            )
+        if held is None:
+            raise KeyError(name)
+        return held

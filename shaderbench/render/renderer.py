@@ -53,6 +53,12 @@ class DrawOptions:
     msaa: int = 1
     wireframe: bool = False
     clear_color: tuple[float, float, float, float] = (0.08, 0.08, 0.1, 1.0)
+    #: location 0 (the final image) drawn straight into RGBA8, as a file shows it (clamped,
+    #: rounded; GL's float to unsigned-normalized conversion, the one the display pass
+    #: writes through; with MSAA the samples are averaged after it, within 1/255): no
+    #: float values kept, about half the cost of a float32 target mapped afterwards. For
+    #: images only written out; reading location 0 raises.
+    final_rgba8: bool = False
 
 
 @dataclass(frozen=True)
@@ -119,6 +125,7 @@ class _Target:
     depth: moderngl.Texture | None = None  # the depth as a texture (not with MSAA)
     drawn: int = 0  # the serial of the last draw into it
     masked: bool = False  # the views' not-reached pixels are where the depth kept 1.0
+    final_rgba8: bool = False  # location 0 is RGBA8 (DrawOptions.final_rgba8)
 
     def release(self) -> None:
         for obj in self.objects:
@@ -158,14 +165,24 @@ class PassTargets:
     def depth(self) -> moderngl.Texture | None:
         return self._target.depth if self._target.masked else None
 
-    def _check(self) -> None:
+    @property
+    def final_rgba8(self) -> bool:
+        """Whether location 0 is RGBA8 (``DrawOptions.final_rgba8``): no float values."""
+        return self._target.final_rgba8
+
+    def _check(self, location: int | None = None) -> None:
         if not self.current:
             raise RenderError("this frame was drawn over by a later one: render it again")
+        if self._target.final_rgba8 and location in (0, None):
+            raise RenderError(
+                "this frame's final image was drawn into 8 bits for a file: it has no "
+                "float values to read (render it without final_rgba8)"
+            )
 
     def read(self, location: int) -> np.ndarray:
         """Location ``location`` as (H, W, 4) float32, top row first (views widened and
         not-reached pixels marked, as :meth:`Renderer.draw` returns them)."""
-        self._check()
+        self._check(location)
         image = _read_rgba32f(self.textures[location])
         if location and self.depth is not None:
             image[_empty(self._fbo(), None, self.size)] = _NOT_REACHED
@@ -173,7 +190,7 @@ class PassTargets:
 
     def read_texel(self, location: int, x: int, y: int) -> np.ndarray:
         """The texel (4,) float32 of location ``location`` at (x, y) from the top-left."""
-        self._check()
+        self._check(location)
         w, h = self.size
         if not (0 <= x < w and 0 <= y < h):
             raise RenderError(f"pixel ({x}, {y}) is outside the {w}x{h} image")
@@ -287,7 +304,8 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.max_draw_buffers = int(ctx.info.get("GL_MAX_DRAW_BUFFERS", 8))
-        self._targets: dict[tuple[tuple[int, int], tuple[int, ...], int, object], _Target] = {}
+        self._targets: dict[tuple[tuple[int, int], tuple[int, ...], int, object, bool], _Target]
+        self._targets = {}
         self._last: _Target | None = None  # the target of the latest draw (its depth)
         self._unbound: moderngl.Framebuffer | None = None
         self._serial = 0
@@ -361,8 +379,9 @@ class Renderer:
         components: tuple[int, ...],
         samples: int,
         slot: object = None,
+        final_rgba8: bool = False,
     ) -> _Target:
-        key = (size, components, samples, slot)
+        key = (size, components, samples, slot, final_rgba8)
         tgt = self._targets.get(key)
         if tgt is not None:
             return tgt
@@ -381,19 +400,23 @@ class Renderer:
 
     def _make_target(
         self,
-        key: tuple[tuple[int, int], tuple[int, ...], int, object],
+        key: tuple[tuple[int, int], tuple[int, ...], int, object, bool],
         size: tuple[int, int],
         components: tuple[int, ...],
         samples: int,
     ) -> _Target:
         ctx = self.ctx
         objects: list[object] = []
-        textures = [ctx.texture(size, c, dtype="f4") for c in components]
+        dtypes = ["f1" if k == 0 and key[4] else "f4" for k in range(len(components))]
+        textures = [ctx.texture(size, c, dtype=d) for c, d in zip(components, dtypes, strict=True)]
         for t in textures:
             t.filter = (moderngl.NEAREST, moderngl.NEAREST)
         objects.extend(textures)
         if samples > 1:
-            rbs = [ctx.renderbuffer(size, c, samples=samples, dtype="f4") for c in components]
+            rbs = [
+                ctx.renderbuffer(size, c, samples=samples, dtype=d)
+                for c, d in zip(components, dtypes, strict=True)
+            ]
             depth = ctx.depth_renderbuffer(size, samples=samples)
             fbo = ctx.framebuffer(rbs, depth)
             resolve = ctx.framebuffer(textures)
@@ -410,6 +433,7 @@ class Renderer:
             first = ctx.framebuffer(textures[:1], depth)
             objects.append(first)
         tgt = _Target(size, components, samples, fbo, first, textures, resolve, objects)
+        tgt.final_rgba8 = key[4]
         tgt.depth = depth if samples == 1 else None
         self._targets[key] = tgt
         return tgt
@@ -512,7 +536,7 @@ class Renderer:
         ctx = self.ctx
         comps = (4,) * outputs if isinstance(outputs, int) else tuple(outputs)
         samples = max(1, options.msaa) if len(comps) == 1 else 1
-        tgt = self._target(size, comps, samples, slot)
+        tgt = self._target(size, comps, samples, slot, options.final_rgba8)
         self._last = tgt
         ctx.viewport = (0, 0, *size)
         views = tgt.first is not None

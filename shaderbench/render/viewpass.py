@@ -67,10 +67,10 @@ class DisplayView:
     texture: moderngl.Texture
     mapping: str
     range: tuple[float, float] | None
-    nan: int
-    inf: int
-    negative: int
-    not_reached: int
+    nan: int = 0
+    inf: int = 0
+    negative: int = 0
+    not_reached: int = 0
     exact: bool = True  # the statistics read every texel (else a strided sample)
 
     @property

@@ -253,13 +253,17 @@ class Workbench:
         again until False). Front ends call it when nothing happened for a while.
 
         Tweak mode (``workbench.tweak``): a text shown through the twin (it differed only
-        in numbers) is compiled for real; else the running program's twin is made and drawn
-        once (so llvmpipe's machine code is ready for the first number edit).
+        in numbers) is compiled for real and drawn once (llvmpipe makes a program's machine
+        code at its first draw: the next frame need not wait for it); else the running
+        program's twin is made and drawn once (ready for the first number edit).
         """
         done = self._compiler.idle()
         twin = self._compiler.tweaks.twin
         if done == "twin" and twin is not None:
             self._frames.warm(twin.program, twin.stages)
+        elif done == "compiled" and self._compiler.program is not None:
+            self._views.shader_info  # noqa: B018 - read the new text's locals now, not at a save
+            self._frames.warm(self._compiler.program, self._compiler.stages)
         return done is not None
 
     @_gl_current
@@ -361,6 +365,7 @@ class Workbench:
         overlays: bool = True,
         display_sizes: Mapping[str, tuple[int, int]] | None = None,
         exact: bool = True,
+        raw_final: bool = True,
     ) -> Frame | DisplayFrame:
         """Render the final image, and the named views, with the last good program.
 
@@ -380,9 +385,15 @@ class Workbench:
         its last exact display instead of reducing the view again (a view without one gets
         them from the texels its pixels show): a GUI dragging a slider does that, the colours
         keep their scale, and it calls :meth:`refine_display` once the drag pauses.
+        ``raw_final=False`` (with ``display``) draws the final image straight into 8 bits,
+        as a file shows it (the same pixels as the display pass writes), for a frame only
+        written out (``watch``): about half the cost, but the final image's float values
+        are not kept (``frame.final`` and the final's texels raise ``RenderError``).
         """
         if display:
-            return self._frames.render_display(views, size, overlays, display_sizes, exact)
+            return self._frames.render_display(
+                views, size, overlays, display_sizes, exact, raw_final
+            )
         return self._frames.render(views, size)
 
     @_gl_current

@@ -49,6 +49,8 @@ class Frames:
         self._views = views
         #: (view, channels) -> the statistics of its last exact display (kept while dragging)
         self._last_stats: dict[tuple[str, int], Any] = {}
+        #: whether the last display frame drew its final image into 8 bits (warm does too)
+        self._last_straight = False
 
     def _prepare(
         self,
@@ -93,10 +95,16 @@ class Frames:
         *,
         read: bool = True,
         report: bool = True,
+        final_rgba8: bool = False,
     ) -> tuple[list[np.ndarray], float]:
         """One pass of ``program``; ``outputs`` are its view locations. (images, seconds)
-        ``report=False``: the session's uniform warnings are left alone."""
+        ``report=False``: the session's uniform warnings are left alone. ``final_rgba8``
+        (with ``read=False``): the final image drawn into 8 bits (``DrawOptions``)."""
+        from dataclasses import replace
+
         args, options, comps = self._prepare(program, outputs, report)
+        if final_rgba8:
+            options = replace(options, final_rgba8=True)
         renderer = self._gl.renderer
         return renderer.timed(
             renderer.draw,
@@ -109,10 +117,19 @@ class Frames:
         )
 
     def kept_pass(
-        self, program: CompiledProgram, outputs: Sequence[tuple[Probe, int, str | None]], slot: int
+        self,
+        program: CompiledProgram,
+        outputs: Sequence[tuple[Probe, int, str | None]],
+        slot: int,
+        final_rgba8: bool = False,
     ) -> PassTargets:
-        """One pass of ``program`` left on the GPU in the display slot ``slot``."""
+        """One pass of ``program`` left on the GPU in the display slot ``slot``
+        (``final_rgba8``: its final image straight into 8 bits, see ``DrawOptions``)."""
+        from dataclasses import replace
+
         args, options, comps = self._prepare(program, outputs)
+        if final_rgba8:
+            options = replace(options, final_rgba8=True)
         return self._gl.renderer.draw_kept(
             **args, size=self._session.size, outputs=comps, options=options, slot=("frame", slot)
         )
@@ -188,10 +205,12 @@ class Frames:
     def warm(self, program: CompiledProgram, stages: dict[str, Any]) -> None:
         """Draw ``program`` (and its instrumented copies for the last frame's views) once,
         reading nothing: llvmpipe compiles a program's machine code at its first draw, so
-        a later frame does not wait for it."""
-        for batch in self._views.last_batches or [[]]:
+        a later frame does not wait for it. Into targets of the last display frame's
+        formats: the machine code is made for those (an 8-bit final image is another)."""
+        for k, batch in enumerate(self._views.last_batches or [[]]):
             prog, outputs = self._views.program_for(batch, base=(program, stages))
-            self.draw_pass(prog, outputs, read=False)
+            straight = k == 0 and self._last_straight
+            self.draw_pass(prog, outputs, read=False, final_rgba8=straight)
 
     def render_display(
         self,
@@ -200,15 +219,18 @@ class Frames:
         overlays: bool,
         display_sizes: Mapping[str, tuple[int, int]] | None = None,
         exact: bool = True,
+        raw_final: bool = True,
     ) -> DisplayFrame:
         """The final image and the named views drawn, mapped and kept on the GPU (see
         :meth:`Workbench.render`)."""
         from shaderbench.render.display import DisplayFrame
         from shaderbench.render.timing import wall_timed
+        from shaderbench.render.viewpass import DisplayView
 
         sizes = display_sizes or {}
         batches = self._batches(views, size) or [[]]
         frame = DisplayFrame(self._session.size, passes=len(batches), overlays=overlays)
+        self._last_straight = not raw_final
         special = self._specializer
         special.begin_frame()
         for slot, batch in enumerate(batches):
@@ -216,8 +238,11 @@ class Frames:
             program = special.swap(program)  # the specialised copy, when one is ready
 
             def one_pass(program=program, outputs=outputs, slot=slot) -> None:
-                targets = self.kept_pass(program, outputs, slot)
-                if slot == 0:
+                straight = not raw_final and slot == 0
+                targets = self.kept_pass(program, outputs, slot, final_rgba8=straight)
+                if straight:  # drawn as the display shows it: the target is the display
+                    frame.display[FINAL] = DisplayView(targets.textures[0], "rgb", (0.0, 1.0))
+                elif slot == 0:
                     frame.sources[FINAL] = (targets, 0)
                     frame.display[FINAL] = self._gl.display.show_final(
                         FINAL, targets.textures[0], sizes.get(FINAL)
@@ -230,7 +255,7 @@ class Frames:
             _, seconds = wall_timed(self._gl.ctx, one_pass)
             frame.pass_s.append(seconds)
         frame.render_s = sum(frame.pass_s)
-        self._gl.display.drop(set(frame.display))
+        self._gl.display.drop(set(frame.sources))  # the display textures in use
         return frame
 
     def _show(self, frame: DisplayFrame, name: str, exact: bool) -> None:

@@ -167,12 +167,14 @@ class Watching:
     def __init__(self, files: Callable[[], set[Path]]):
         self._files = files
         self._watcher: ProjectWatcher | None = None
+        self._following: set[Path] = set()  # the files the watcher was last given
 
     def start(self, on_change: Callable[[], None] | None) -> None:
         from shaderbench.workbench.watch import ProjectWatcher
 
         if self._watcher is None:
-            watcher = ProjectWatcher(self._files(), on_change=on_change)
+            self._following = self._files()
+            watcher = ProjectWatcher(self._following, on_change=on_change)
             watcher.start()
             self._watcher = watcher
         else:  # already watching: follow the current set (a compile found new includes)
@@ -183,8 +185,14 @@ class Watching:
         return None if self._watcher is None else self._watcher.poll(timeout)
 
     def follow(self) -> None:
-        if self._watcher is not None:
-            self._watcher.watch(self._files())
+        """Watch the files the project depends on now (nothing to do when they are the
+        same: a save that changed no #include, mesh or texture)."""
+        if self._watcher is None:
+            return
+        files = self._files()
+        if files != self._following:
+            self._watcher.watch(files)
+            self._following = files
 
     def pending_delay(self) -> float | None:
         return None if self._watcher is None else self._watcher.pending_delay()
@@ -193,3 +201,4 @@ class Watching:
         if self._watcher is not None:
             self._watcher.stop()
             self._watcher = None
+            self._following = set()

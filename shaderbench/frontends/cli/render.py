@@ -117,8 +117,10 @@ def cmd_render(args: argparse.Namespace) -> int:
             output_file(args.raw, wb, suffix=".npz", magic=b"PK")
         if args.out_dir is not None:
             output_dir(args.out_dir)
-        # mapped on the GPU (the views' display passes); raw values read when --raw asks
-        frame = wb.render(views=names, display=True)
+        # mapped on the GPU (the views' display passes); raw values read when --raw asks,
+        # and the final image's when its tile on the sheet counts its NaN and Inf
+        raw_final = args.raw is not None or bool(names)
+        frame = wb.render(views=names, display=True, raw_final=raw_final)
         arrows = _arrows(wb, args)
         print_diagnostics(wb.all_diagnostics(), Path.cwd())
         final = frame.rgba8 if arrows is None else wb.arrows.draw(frame.rgba8, arrows)
@@ -244,7 +246,7 @@ class _Watch:
         """Render and write; a broken mesh, texture or output folder is reported and the
         loop goes on (the last good images stay)."""
         try:
-            frame = self.wb.render(views=self.names, display=True)
+            frame = self.wb.render(views=self.names, display=True, raw_final=False)
             out, level = self.args.output, self.args.png_level
             write_view_pngs(self.wb, frame, self.names, out, level, durable=False)
         except ShaderCompileError as exc:
