@@ -257,14 +257,7 @@ class Workbench:
         code at its first draw: the next frame need not wait for it); else the running
         program's twin is made and drawn once (ready for the first number edit).
         """
-        done = self._compiler.idle()
-        twin = self._compiler.tweaks.twin
-        if done == "twin" and twin is not None:
-            self._frames.warm(twin.program, twin.stages)
-        elif done == "compiled" and self._compiler.program is not None:
-            self._views.shader_info  # noqa: B018 - read the new text's locals now, not at a save
-            self._frames.warm(self._compiler.program, self._compiler.stages)
-        return done is not None
+        return self._frames.idle()
 
     @_gl_current
     def refine_display(self, frame: DisplayFrame) -> bool:
@@ -385,15 +378,12 @@ class Workbench:
         its last exact display instead of reducing the view again (a view without one gets
         them from the texels its pixels show): a GUI dragging a slider does that, the colours
         keep their scale, and it calls :meth:`refine_display` once the drag pauses.
-        ``raw_final=False`` (with ``display``) draws the final image straight into 8 bits,
-        as a file shows it (the same pixels as the display pass writes), for a frame only
-        written out (``watch``): about half the cost, but the final image's float values
-        are not kept (``frame.final`` and the final's texels raise ``RenderError``).
+        ``raw_final=False`` (with ``display``): the final image drawn straight into 8 bits
+        for a file (``watch``), faster; its float values then raise ``RenderError``.
         """
         if display:
-            return self._frames.render_display(
-                views, size, overlays, display_sizes, exact, raw_final
-            )
+            args = (views, size, overlays, display_sizes, exact, raw_final)
+            return self._frames.render_display(*args)
         return self._frames.render(views, size)
 
     @_gl_current

@@ -202,6 +202,19 @@ class Frames:
         self._views.last_batches = batches
         return batches
 
+    def idle(self) -> bool:
+        """One step of the compiler's idle work (see :meth:`Workbench.idle`), and the
+        program it made drawn once; whether there was one."""
+        c = self._compiler
+        done = c.idle()
+        twin = c.tweaks.twin
+        if done == "twin" and twin is not None:
+            self.warm(twin.program, twin.stages)
+        elif done == "compiled" and c.program is not None:
+            self._views.shader_info  # noqa: B018 - read the new text's locals now, not at a save
+            self.warm(c.program, c.stages)
+        return done is not None
+
     def warm(self, program: CompiledProgram, stages: dict[str, Any]) -> None:
         """Draw ``program`` (and its instrumented copies for the last frame's views) once,
         reading nothing: llvmpipe compiles a program's machine code at its first draw, so
