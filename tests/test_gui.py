@@ -73,7 +73,8 @@ def no_current_egl_context():
 
     The session's EGL context (conftest's ``gl_context``) stays current on the test thread;
     GLX then refuses to make the window's context current (X error BadAccess, which ends
-    the process). ``shaderbench open`` itself never holds another context.
+    the process). ``shaderbench open`` itself never holds another context. A context that
+    was destroyed while current (a CLI test's) ends when released: nothing to restore.
     """
     try:
         egl = ctypes.CDLL("libEGL.so.1")
@@ -95,7 +96,11 @@ def no_current_egl_context():
     try:
         yield
     finally:
-        assert egl.eglMakeCurrent(display, draw, read, context), "cannot restore EGL context"
+        if not egl.eglMakeCurrent(display, draw, read, context):
+            # EGL_BAD_CONTEXT: the context had been destroyed by its owner (a command's
+            # Workbench, closed) and stayed alive only while current; unbinding it ended it
+            error = egl.eglGetError()
+            assert error == 0x3006, f"cannot restore the EGL context (EGL error {error:#x})"
 
 
 def drive(
