@@ -144,6 +144,8 @@ class _Scan:
 
     located: list[Anchor]
     unlocated: Anchor | None
+    #: the located messages, each with the messages glued after it (made on first use)
+    messages: list[tuple[RawDiagnostic, list[str]]] | None = None
 
     @property
     def prefix_end(self) -> int | None:
@@ -166,6 +168,28 @@ def _message(
     if code:
         message = f"{code}: {message}" if message else code
     return message, found, parts[1:]
+
+
+def _located_messages(text: str, anchors: list[Anchor]) -> list[tuple[RawDiagnostic, list[str]]]:
+    """The messages of a line at its ``anchors``, each with the messages glued after it."""
+    out = []
+    for j, a in enumerate(anchors):
+        end = anchors[j + 1].start if j + 1 < len(anchors) else len(text)
+        raw_msg = text[a.end : end]
+        message, code, glued = _message(raw_msg, a.code)
+        if not message:
+            message = text[a.start : a.end].strip()
+        severity = severity_of(a.severity)
+        # Mesa lists overload candidates as further "error:" lines whose text is
+        # indented ("0:4(42): error:    vec4 texture(sampler2D, vec2)"): they explain
+        # the message before them and are notes, not errors of their own.
+        if a.kind == "mesa" and raw_msg.startswith("  ") and raw_msg.strip():
+            severity = "note"
+        line = _int_or_none(a.line)
+        column = _int_or_none(a.column) if line is not None else None
+        source = _source(a.source)
+        out.append((RawDiagnostic(severity, message, line, column, source, code), glued))
+    return out
 
 
 _NOTHING = _Scan([], None)
@@ -266,7 +290,7 @@ class _Parser:
             return
         scan = self.scans[i]
         if scan.located:
-            self.located(text, scan.located)
+            self.located(text, scan)
             return
         rest, continues = self.strip_prefix(i, text)
         if not rest:  # a logger's prefix with nothing after it: a blank line
@@ -340,25 +364,13 @@ class _Parser:
 
     # ------------------------------------------------------------------ messages
 
-    def located(self, text: str, anchors: list[Anchor]) -> None:
-        self.open_prefix = text[: anchors[0].start]
+    def located(self, text: str, scan: _Scan) -> None:
+        self.open_prefix = text[: scan.located[0].start]
         self.after_caret = False
-        for j, a in enumerate(anchors):
-            end = anchors[j + 1].start if j + 1 < len(anchors) else len(text)
-            raw_msg = text[a.end : end]
-            message, code, glued = _message(raw_msg, a.code)
-            if not message:
-                message = text[a.start : a.end].strip()
-            severity = severity_of(a.severity)
-            # Mesa lists overload candidates as further "error:" lines whose text is
-            # indented ("0:4(42): error:    vec4 texture(sampler2D, vec2)"): they explain
-            # the message before them and are notes, not errors of their own.
-            if a.kind == "mesa" and raw_msg.startswith("  ") and raw_msg.strip():
-                severity = "note"
-            line = _int_or_none(a.line)
-            column = _int_or_none(a.column) if line is not None else None
-            source = _source(a.source)
-            self.emit(RawDiagnostic(severity, message, line, column, source, code))
+        if scan.messages is None:  # lines of the same text share their scan: read once
+            scan.messages = _located_messages(text, scan.located)
+        for diag, glued in scan.messages:
+            self.emit(diag)
             self.glued(glued)
 
     def unlocated(self, line: str, a: Anchor) -> None:

@@ -407,15 +407,21 @@ def map_log(
         return [Diagnostic("note", f"{_escape_controls(log_name)} is empty")]
     sections = _read_sections(log, log_name)
     out = _changed_sources(export)
+    # a big log repeats its messages (each compile, each frame): each is mapped once
+    mapped: dict[tuple[RawDiagnostic, str | None, str | None], list[Diagnostic]] = {}
     for section, raws in sections:
         for raw in raws:
-            if raw.line is None:
+            if raw.line is not None:
+                key = (raw, raw.code, section)  # code takes no part in comparing raws
+                held = mapped.get(key)
+                if held is None:
+                    held = mapped[key] = _map_one(raw, section, stage, export)
+                out.extend(held)
+            else:
                 label = section if section is not None else stage
                 # a message of a source string (0:-5(3): a line the driver could not give)
                 # is about the exported file of its stage, at no line; a link message is not
                 about_file = raw.source is not None or section in ("vertex", "fragment")
                 where = _stage_file(export, label) if about_file else None
                 out.append(Diagnostic(raw.severity, raw.text, where, stage=label, code=raw.code))
-            else:
-                out.extend(_map_one(raw, section, stage, export))
     return out
