@@ -165,18 +165,13 @@ class PassTargets:
     def depth(self) -> moderngl.Texture | None:
         return self._target.depth if self._target.masked else None
 
-    @property
-    def final_rgba8(self) -> bool:
-        """Whether location 0 is RGBA8 (``DrawOptions.final_rgba8``): no float values."""
-        return self._target.final_rgba8
-
     def _check(self, location: int | None = None) -> None:
         if not self.current:
             raise RenderError("this frame was drawn over by a later one: render it again")
         if self._target.final_rgba8 and location in (0, None):
             raise RenderError(
-                "this frame's final image was drawn into 8 bits for a file: it has no "
-                "float values to read (render it without final_rgba8)"
+                "this pass's final image was drawn into 8 bits (DrawOptions.final_rgba8): "
+                "it has no float values to read"
             )
 
     def read(self, location: int) -> np.ndarray:

@@ -57,10 +57,12 @@ class Frames:
         program: CompiledProgram,
         outputs: Sequence[tuple[Probe, int, str | None]],
         report: bool = True,
+        final_rgba8: bool = False,
     ) -> tuple[dict[str, Any], DrawOptions, list[int]]:
         """Mesh, textures and uniforms ready for ``program``: (draw arguments, options,
         channels of each location). ``report=False``: the uniform checks leave the
-        session's warnings alone (a program drawn beside the one in use)."""
+        session's warnings alone (a program drawn beside the one in use). ``final_rgba8``:
+        the options draw the final image into 8 bits (``DrawOptions.final_rgba8``)."""
         from shaderbench.render.renderer import DrawOptions
 
         gpu = self._assets.ensure_mesh()
@@ -70,7 +72,9 @@ class Frames:
         self._uniforms.checked(program, folded=folded, report=report)
         m = self._session.manifest
         opts = m.render
-        options = DrawOptions(opts.cull, opts.depth_test, opts.msaa, opts.wireframe, m.clear_color)
+        options = DrawOptions(
+            opts.cull, opts.depth_test, opts.msaa, opts.wireframe, m.clear_color, final_rgba8
+        )
         n = 1 + max((loc for _, loc, _ in outputs), default=0)
         comps = [4] * n  # the user's own outputs: RGBA
         for _, loc, glsl_type in outputs:
@@ -100,11 +104,7 @@ class Frames:
         """One pass of ``program``; ``outputs`` are its view locations. (images, seconds)
         ``report=False``: the session's uniform warnings are left alone. ``final_rgba8``
         (with ``read=False``): the final image drawn into 8 bits (``DrawOptions``)."""
-        from dataclasses import replace
-
-        args, options, comps = self._prepare(program, outputs, report)
-        if final_rgba8:
-            options = replace(options, final_rgba8=True)
+        args, options, comps = self._prepare(program, outputs, report, final_rgba8)
         renderer = self._gl.renderer
         return renderer.timed(
             renderer.draw,
@@ -125,11 +125,7 @@ class Frames:
     ) -> PassTargets:
         """One pass of ``program`` left on the GPU in the display slot ``slot``
         (``final_rgba8``: its final image straight into 8 bits, see ``DrawOptions``)."""
-        from dataclasses import replace
-
-        args, options, comps = self._prepare(program, outputs)
-        if final_rgba8:
-            options = replace(options, final_rgba8=True)
+        args, options, comps = self._prepare(program, outputs, final_rgba8=final_rgba8)
         return self._gl.renderer.draw_kept(
             **args, size=self._session.size, outputs=comps, options=options, slot=("frame", slot)
         )
