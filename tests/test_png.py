@@ -70,3 +70,26 @@ def test_large_image_deflated_in_pieces_decodes_in_pillow(rng):
 def test_small_data_is_zlibs_own_result():
     data = bytes(range(256)) * 100
     assert deflate(data, 1, 4) == zlib.compress(data, 1)
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="POSIX fork")
+def test_deflate_in_pieces_works_in_a_forked_child(rng):
+    import os
+
+    data = rng.integers(0, 4, PARALLEL_MIN_BYTES * 2, dtype=np.uint8).tobytes()
+    assert zlib.decompress(deflate(data, 1, 2)) == data  # the parent's pool exists now
+    pid = os.fork()
+    if pid == 0:  # the child: its copy of the pool has no threads
+        ok = zlib.decompress(deflate(data, 1, 2)) == data
+        os._exit(0 if ok else 1)
+    import signal
+    import time
+
+    deadline = time.monotonic() + 30.0  # a pool without threads waits forever: fail instead
+    while (done := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    if done[0] == 0:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        pytest.fail("deflate hung in a forked child")
+    assert os.WIFEXITED(done[1]) and os.WEXITSTATUS(done[1]) == 0
