@@ -17,7 +17,7 @@ __all__ = ["FbxLong", "course_house_fbx", "p70", "write_binary_fbx"]
 
 # The records are written by the one FBX writer of the tests (binary 7.x, as the SDK writes).
 from fbxwriter import Long as FbxLong
-from fbxwriter import write_binary_fbx
+from fbxwriter import geometry, write_binary_fbx
 
 
 def p70(name: str, kind: str, *values: object) -> tuple:
@@ -45,63 +45,17 @@ def _read_obj(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[list
 
 
 def _house_geometry(obj: Path) -> tuple:
+    """The house's Geometry: normals and UVs per polygon vertex, one material."""
     positions, uvs, normals, faces = _read_obj(obj)
-    pvi, corner_normals, uv_index = [], [], []
-    for face in faces:
-        for k, (v, vt, vn) in enumerate(face):
-            pvi.append(-v - 1 if k == len(face) - 1 else v)  # a polygon's last corner is ~index
-            corner_normals.append(normals[vn])
-            uv_index.append(vt)
-    layer = lambda kind: ("LayerElement", [], [("Type", [kind], None), ("TypedIndex", [0], None)])  # noqa: E731
-    return (
-        "Geometry",
-        [FbxLong(100), "house\x00\x01Geometry", "Mesh"],
-        [
-            ("Vertices", [positions.ravel()], None),
-            ("PolygonVertexIndex", [np.array(pvi, dtype=np.int32)], None),
-            ("GeometryVersion", [124], None),
-            (
-                "LayerElementNormal",
-                [0],
-                [
-                    ("Version", [102], None),
-                    ("MappingInformationType", ["ByPolygonVertex"], None),
-                    ("ReferenceInformationType", ["Direct"], None),
-                    ("Normals", [np.array(corner_normals).ravel()], None),
-                ],
-            ),
-            (
-                "LayerElementUV",
-                [0],
-                [
-                    ("Version", [101], None),
-                    ("Name", ["UVMap"], None),
-                    ("MappingInformationType", ["ByPolygonVertex"], None),
-                    ("ReferenceInformationType", ["IndexToDirect"], None),
-                    ("UV", [uvs.ravel()], None),
-                    ("UVIndex", [np.array(uv_index, dtype=np.int32)], None),
-                ],
-            ),
-            (
-                "LayerElementMaterial",
-                [0],
-                [
-                    ("MappingInformationType", ["AllSame"], None),
-                    ("ReferenceInformationType", ["IndexToDirect"], None),
-                    ("Materials", [np.array([0], dtype=np.int32)], None),
-                ],
-            ),
-            (
-                "Layer",
-                [0],
-                [
-                    ("Version", [100], None),
-                    layer("LayerElementNormal"),
-                    layer("LayerElementUV"),
-                    layer("LayerElementMaterial"),
-                ],
-            ),
-        ],
+    corners = [corner for face in faces for corner in face]
+    return geometry(
+        100,
+        "house",
+        positions,
+        [[v for v, _, _ in face] for face in faces],
+        normals=np.array([normals[vn] for _, _, vn in corners]),
+        uvs=np.array([uvs[vt] for _, vt, _ in corners]),
+        slots=0,
     )
 
 

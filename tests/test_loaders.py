@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fbxwriter import Long as _Long
-from fbxwriter import p70, write_binary_fbx
+from fbxwriter import geometry, p70, write_binary_fbx
 
 from shaderbench.core.errors import MeshError
 from shaderbench.geometry import (
@@ -253,62 +253,8 @@ CUBE_QUADS = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [1, 2, 6, 
 
 def _fbx_cube(path: Path, texture: str, *, scale=(2.0, 2.0, 2.0), translate=(0.0, 5.0, 0.0)):
     """A textured cube under a parent node: parent translation, child (mesh) scaling."""
-    pvi = []
-    normals = []
-    for q in CUBE_QUADS:
-        pvi += [*q[:3], -q[3] - 1]  # the last corner of a polygon is stored as ~index
-        a, b, c = CUBE_V[q[0]], CUBE_V[q[1]], CUBE_V[q[2]]
-        normals += [_unit(np.cross(b - a, c - a))] * 4
     uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]] * 6, dtype=np.float64)
-    layer = lambda kind: ("LayerElement", [], [("Type", [kind], None), ("TypedIndex", [0], None)])  # noqa: E731
-    geometry = (
-        "Geometry",
-        [_Long(100), "Cube\x00\x01Geometry", "Mesh"],
-        [
-            ("Vertices", [CUBE_V.ravel()], None),
-            ("PolygonVertexIndex", [np.array(pvi, dtype=np.int32)], None),
-            ("GeometryVersion", [124], None),
-            (
-                "LayerElementNormal",
-                [0],
-                [
-                    ("MappingInformationType", ["ByPolygonVertex"], None),
-                    ("ReferenceInformationType", ["Direct"], None),
-                    ("Normals", [np.array(normals).ravel()], None),
-                ],
-            ),
-            (
-                "LayerElementUV",
-                [0],
-                [
-                    ("Name", ["UVMap"], None),
-                    ("MappingInformationType", ["ByPolygonVertex"], None),
-                    ("ReferenceInformationType", ["IndexToDirect"], None),
-                    ("UV", [uv.ravel()], None),
-                    ("UVIndex", [np.arange(24, dtype=np.int32)], None),
-                ],
-            ),
-            (
-                "LayerElementMaterial",
-                [0],
-                [
-                    ("MappingInformationType", ["AllSame"], None),
-                    ("ReferenceInformationType", ["IndexToDirect"], None),
-                    ("Materials", [np.array([0], dtype=np.int32)], None),
-                ],
-            ),
-            (
-                "Layer",
-                [0],
-                [
-                    ("Version", [100], None),
-                    layer("LayerElementNormal"),
-                    layer("LayerElementUV"),
-                    layer("LayerElementMaterial"),
-                ],
-            ),
-        ],
-    )
+    mesh = geometry(100, "Cube", CUBE_V, CUBE_QUADS, uvs=uv, slots=0)  # flat normals
     parent = (
         "Model",
         [_Long(200), "Parent\x00\x01Model", "Null"],
@@ -353,7 +299,7 @@ def _fbx_cube(path: Path, texture: str, *, scale=(2.0, 2.0, 2.0), translate=(0.0
                 [],
                 [("Properties70", [], [_p70("UnitScaleFactor", "double", 1.0)])],
             ),
-            ("Objects", [], [geometry, parent, child, material, tex]),
+            ("Objects", [], [mesh, parent, child, material, tex]),
             ("Connections", [], connections),
         ],
     )
