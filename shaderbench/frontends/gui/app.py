@@ -122,6 +122,12 @@ def build_runner_params(
     p.app_window_params.window_title = WINDOW_TITLE
     p.app_window_params.window_geometry.size = window_size
     p.app_window_params.restore_previous_geometry = persist_layout
+    # No multisampled window: hello_imgui asks for 8x MSAA by default, which Dear ImGui does
+    # not need (its shapes carry their own anti-aliased edges; text and images are textured
+    # quads). On a software rasteriser (llvmpipe) it doubles every frame: 1600x1000 under
+    # Xvfb, ~35 ms of ImGui's draw and swap with 8 samples, ~11 ms without; screenshots of
+    # the two differ only on the edges of the small pixel-marker circles.
+    p.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
 
     p.imgui_window_params.default_imgui_window_type = (
         hello_imgui.DefaultImGuiWindowType.provide_full_screen_dock_space
