@@ -169,3 +169,83 @@ def test_final_straight_into_8_bits_is_the_display_pass_image(wb, views, msaa):
         straight.final  # noqa: B018
     with pytest.raises(RenderError, match="8 bits"):
         straight.texel("final", 48, 36)
+
+
+def test_views_are_shaded_at_their_thumbnails_size_while_dragging(wb):
+    names = wb.view_names()[1:]
+    sizes = {n: (24, 18) for n in names}
+    exact = wb.render(views=names, display=True, display_sizes=sizes)
+    assert exact.shaded is None and exact.passes == 1
+    eager = wb.render(views=names)
+    dragging = wb.render(views=names, display=True, display_sizes=sizes, exact=False)
+    assert dragging.shaded == (24, 18) and dragging.passes == 2  # the final alone, the views
+    for name in names:
+        targets, _ = dragging.sources[name]
+        assert targets.size == (24, 18)
+        shown, want = dragging.display[name], exact.display[name]
+        assert shown.size == want.size == (24, 18) and not shown.exact
+        diff = np.abs(shown.pixels.astype(int) - want.pixels).max(axis=-1)
+        assert np.mean(diff <= 8) > 0.85, name  # shaded a little off the texel centres
+    # the final image is drawn in full, exactly
+    np.testing.assert_array_equal(bits(dragging.final), bits(eager.final))
+    assert wb.view_value("final", dragging, 48, 36) == wb.view_value("final", eager, 48, 36)
+    # a view's texel is the sample of the grid covering the pixel: near the exact value
+    near = np.array(wb.view_value("N", dragging, 48, 36))
+    assert np.abs(near - np.array(wb.view_value("N", eager, 48, 36))).max() < 0.1
+    # when the drag pauses the views are drawn in full: the exact frame, in place
+    assert wb.refine_display(dragging)
+    assert dragging.shaded is None and dragging.sources["N"][0].size == SIZE
+    for name in names:
+        np.testing.assert_array_equal(dragging.display[name].pixels, exact.display[name].pixels)
+    assert wb.view_value("N", dragging, 48, 36) == wb.view_value("N", eager, 48, 36)
+    assert not wb.refine_display(dragging)
+
+
+def test_views_shaded_smaller_keep_their_targets_from_frame_to_frame(wb):
+    names = ["N", "diffuse"]
+    sizes = {n: (24, 18) for n in names}
+    frames = []
+    for k in range(3):
+        wb.set_uniform("u_kd", 0.3 + 0.1 * k)
+        frames.append(wb.render(views=names, display=True, display_sizes=sizes, exact=False))
+        assert frames[-1].shaded == (24, 18)
+    textures = [(f.sources["N"][0].textures[1], f.sources["final"][0].textures[0]) for f in frames]
+    assert textures[0] == textures[1] == textures[2]  # nothing made again while dragging
+    assert wb.refine_display(frames[-1])
+
+
+def test_large_thumbnails_share_the_final_images_pass(wb):
+    names = ["N", "diffuse"]
+    big = {n: (60, 45) for n in names}  # more than half the image: one pass is cheaper
+    frame = wb.render(views=names, display=True, display_sizes=big, exact=False)
+    assert frame.shaded is None and frame.passes == 1
+    unsized = wb.render(views=names, display=True, exact=False)
+    assert unsized.shaded is None
+
+
+def test_u_resolution_is_the_pass_size_when_shaded_smaller(gl_context, tmp_path, phong_project):
+    import shutil
+
+    project = tmp_path / "p"
+    shutil.copytree(phong_project, project)
+    frag = project / "phong.frag"
+    text = frag.read_text().replace(
+        "uniform float u_shininess;", "uniform float u_shininess;\nuniform vec2 u_resolution;"
+    )
+    text = text.replace(
+        "    vec3 color =", "    vec2 screen = gl_FragCoord.xy / u_resolution;\n    vec3 color ="
+    )
+    frag.write_text(text)
+    with Workbench(project, ctx=gl_context, size=SIZE) as w:
+        assert w.compile()
+        sizes = {"screen": (24, 18)}
+        eager = w.render(views=["screen"])
+        dragging = w.render(views=["screen"], display=True, display_sizes=sizes, exact=False)
+        assert dragging.shaded == (24, 18)
+        small = dragging.views["screen"]
+        assert small.shape == (18, 24, 4)
+        # the same place on screen: the grid's value near the full image's there
+        for x, y in [(48, 36), (30, 30), (60, 40)]:
+            got = np.array(w.view_value("screen", dragging, x, y))[:2]
+            want = np.array(w.view_value("screen", eager, x, y))[:2]
+            assert np.abs(got - want).max() < 0.05, (x, y, got, want)

@@ -8,11 +8,11 @@ automatic range), so that the GPU's display and the numpy one decide alike.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-__all__ = ["ViewStats", "choose_mapping", "combine_blocks", "view_label"]
+__all__ = ["ViewStats", "choose_mapping", "combine_blocks", "scaled_counts", "view_label"]
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,20 @@ def combine_blocks(ranges: np.ndarray, counts: np.ndarray, weight: int = 1) -> V
     c = c * weight
     n = (int(c[0]), int(c[1]), int(c[2]), int(c[3]))
     return ViewStats(lo, hi, scalar, *n, exact=weight == 1)
+
+
+def scaled_counts(stats: ViewStats, factor: float) -> ViewStats:
+    """``stats`` of a sample standing for ``factor`` times its pixels (a view shaded
+    smaller): the counts scaled up, estimates (``exact`` False); the ranges are the
+    sample's."""
+    return replace(
+        stats,
+        nan=round(stats.nan * factor),
+        inf=round(stats.inf * factor),
+        negative=round(stats.negative * factor),
+        not_reached=round(stats.not_reached * factor),
+        exact=False,
+    )
 
 
 def choose_mapping(

@@ -11,7 +11,7 @@ by the next display frame: reading an older frame then raises ``RenderError``.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -61,6 +61,10 @@ class DisplayFrame:
     shown : view name -> (value channels, display size or None): how it was mapped
     render_s, passes, pass_s : as :class:`Frame` (the display passes included)
     overlays : whether the views' displays show the NaN/Inf/negative overlays
+    shaded : (width, height) the views were drawn at when smaller than the image (a GUI's
+        drag, their thumbnails' size: their raw values and texels are of that grid), None
+        when at the image's size
+    request : (views, display sizes) the frame was rendered for
     """
 
     size: tuple[int, int]
@@ -71,6 +75,8 @@ class DisplayFrame:
     passes: int = 1
     pass_s: list[float] = field(default_factory=list)
     overlays: bool = True
+    shaded: tuple[int, int] | None = None
+    request: tuple[tuple[str, ...], dict[str, tuple[int, int]]] = ((), {})
     _final: np.ndarray | None = None
     _views: _KeptViews | None = None
 
@@ -96,9 +102,19 @@ class DisplayFrame:
 
     def texel(self, name: str, x: int, y: int) -> np.ndarray:
         """The raw (4,) float32 of view ``name`` (or ``final``) at (x, y) from the top-left:
-        a 1x1 read of the kept pass."""
+        a 1x1 read of the kept pass (of a view shaded smaller, the texel of its grid that
+        covers (x, y))."""
         targets, location = self._source(name)
+        (w, h), (tw, th) = self.size, targets.size
+        if (tw, th) != (w, h) and 0 <= x < w and 0 <= y < h:
+            x, y = x * tw // w, y * th // h
         return targets.read_texel(location, x, y)
+
+    def adopt(self, other: DisplayFrame) -> None:
+        """Become ``other`` (a frame drawn again in its place: a GUI holds this one)."""
+        for f in fields(self):
+            setattr(self, f.name, getattr(other, f.name))
+        self._final = self._views = None
 
     def _source(self, name: str) -> tuple[PassTargets, int]:
         held = self.sources.get(name)

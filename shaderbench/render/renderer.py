@@ -301,6 +301,7 @@ class Renderer:
         self.max_draw_buffers = int(ctx.info.get("GL_MAX_DRAW_BUFFERS", 8))
         self._targets: dict[tuple[tuple[int, int], tuple[int, ...], int, object, bool], _Target]
         self._targets = {}
+        self._sizes: list[tuple[int, int]] = []  # the target sizes drawn last, newest first
         self._last: _Target | None = None  # the target of the latest draw (its depth)
         self._unbound: moderngl.Framebuffer | None = None
         self._serial = 0
@@ -377,11 +378,17 @@ class Renderer:
         final_rgba8: bool = False,
     ) -> _Target:
         key = (size, components, samples, slot, final_rgba8)
+        if size in self._sizes:
+            self._sizes.remove(size)
+        self._sizes.insert(0, size)
         tgt = self._targets.get(key)
         if tgt is not None:
             return tgt
-        # Drop targets of other sizes: a GUI resize must not pile up framebuffers.
-        for k in [k for k in self._targets if k[0] != size]:
+        # Keep the targets of the two sizes drawn last (the image's, and its views' while a
+        # GUI shades them at their thumbnails' size); drop the others: a resize must not
+        # pile up framebuffers.
+        del self._sizes[2:]
+        for k in [k for k in self._targets if k[0] not in self._sizes]:
             self._targets.pop(k).release()
         _check_fits(size, components, samples)
         try:

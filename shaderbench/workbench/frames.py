@@ -3,12 +3,14 @@ frame of the final image with the views asked for (one pass per batch of views).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from shaderbench.imaging.viewmap import components
+from shaderbench.imaging.viewstats import scaled_counts
 from shaderbench.workbench.views import FINAL
 
 if TYPE_CHECKING:
@@ -58,18 +60,20 @@ class Frames:
         outputs: Sequence[tuple[Probe, int, str | None]],
         report: bool = True,
         final_rgba8: bool = False,
+        size: tuple[int, int] | None = None,
     ) -> tuple[dict[str, Any], DrawOptions, list[int]]:
         """Mesh, textures and uniforms ready for ``program``: (draw arguments, options,
         channels of each location). ``report=False``: the uniform checks leave the
         session's warnings alone (a program drawn beside the one in use). ``final_rgba8``:
-        the options draw the final image into 8 bits (``DrawOptions.final_rgba8``)."""
+        the options draw the final image into 8 bits (``DrawOptions.final_rgba8``).
+        ``size``: the pass's pixels when not the session's (``u_resolution`` follows)."""
         from shaderbench.render.renderer import DrawOptions
 
         gpu = self._assets.ensure_mesh()
         textures = self._assets.ensure_textures(program)
         ranges = self._assets.draw_ranges(program)  # one per part of the mesh
         folded = self._specializer.folded_for(program)
-        self._uniforms.checked(program, folded=folded, report=report)
+        self._uniforms.checked(program, folded=folded, report=report, size=size)
         m = self._session.manifest
         opts = m.render
         options = DrawOptions(
@@ -122,12 +126,18 @@ class Frames:
         outputs: Sequence[tuple[Probe, int, str | None]],
         slot: int,
         final_rgba8: bool = False,
+        size: tuple[int, int] | None = None,
     ) -> PassTargets:
         """One pass of ``program`` left on the GPU in the display slot ``slot``
-        (``final_rgba8``: its final image straight into 8 bits, see ``DrawOptions``)."""
-        args, options, comps = self._prepare(program, outputs, final_rgba8=final_rgba8)
+        (``final_rgba8``: its final image straight into 8 bits, see ``DrawOptions``;
+        ``size``: drawn at that size, of the image's aspect, instead of the image's)."""
+        args, options, comps = self._prepare(program, outputs, final_rgba8=final_rgba8, size=size)
         return self._gl.renderer.draw_kept(
-            **args, size=self._session.size, outputs=comps, options=options, slot=("frame", slot)
+            **args,
+            size=size or self._session.size,
+            outputs=comps,
+            options=options,
+            slot=("frame", slot),
         )
 
     def accumulate(self, uniform_sets: Sequence[Mapping[str, Any]]) -> np.ndarray:
@@ -231,41 +241,80 @@ class Frames:
         raw_final: bool = True,
     ) -> DisplayFrame:
         """The final image and the named views drawn, mapped and kept on the GPU (see
-        :meth:`Workbench.render`)."""
+        :meth:`Workbench.render`). Not ``exact`` (a drag), with every view shown at most
+        half the image's size: the final image is drawn alone and the views in passes of
+        their own at the size they are shown (``DisplayFrame.shaded``), a fraction of the
+        pixels; :meth:`refine_display` draws them in full when the drag pauses."""
         from shaderbench.render.display import DisplayFrame
         from shaderbench.render.timing import wall_timed
-        from shaderbench.render.viewpass import DisplayView
 
-        sizes = display_sizes or {}
+        sizes = dict(display_sizes or {})
         batches = self._batches(views, size) or [[]]
-        frame = DisplayFrame(self._session.size, passes=len(batches), overlays=overlays)
+        shade = None if exact else self._shade_size(batches, sizes)
+        # (display slot, probes, pass size): with a shading size the final image is alone
+        plan = [(0, [], None), *((k + 1, b, shade) for k, b in enumerate(batches))]
+        if shade is None:
+            plan = [(k, b, None) for k, b in enumerate(batches)]
+        frame = DisplayFrame(self._session.size, passes=len(plan), overlays=overlays)
+        frame.shaded, frame.request = shade, (tuple(views or ()), sizes)
         self._last_straight = not raw_final
-        special = self._specializer
-        special.begin_frame()
-        for slot, batch in enumerate(batches):
+        self._specializer.begin_frame()
+        for slot, batch, at in plan:
             program, outputs = self._views.program_for(batch)
-            program = special.swap(program)  # the specialised copy, when one is ready
+            program = self._specializer.swap(program)  # the specialised copy, when ready
 
-            def one_pass(program=program, outputs=outputs, slot=slot) -> None:
-                straight = not raw_final and slot == 0
-                targets = self.kept_pass(program, outputs, slot, final_rgba8=straight)
-                if straight:  # drawn as the display shows it: the target is the display
-                    frame.display[FINAL] = DisplayView(targets.textures[0], "rgb", (0.0, 1.0))
-                elif slot == 0:
-                    frame.sources[FINAL] = (targets, 0)
-                    frame.display[FINAL] = self._gl.display.show_final(
-                        FINAL, targets.textures[0], sizes.get(FINAL)
-                    )
-                for probe, location, glsl_type in outputs:
-                    frame.sources[probe.name] = (targets, location)
-                    frame.shown[probe.name] = (components(glsl_type), sizes.get(probe.name))
-                    self._show(frame, probe.name, exact)
+            def one_pass(program=program, outputs=outputs, slot=slot, at=at) -> None:
+                self._display_pass(frame, program, outputs, slot, at, exact, raw_final)
 
             _, seconds = wall_timed(self._gl.ctx, one_pass)
             frame.pass_s.append(seconds)
         frame.render_s = sum(frame.pass_s)
         self._gl.display.drop(set(frame.sources))  # the display textures in use
         return frame
+
+    def _shade_size(
+        self, batches: list[list[Probe]], sizes: Mapping[str, tuple[int, int]]
+    ) -> tuple[int, int] | None:
+        """The size to shade the views at while dragging: the image's, scaled down to hold
+        the largest display of them; None when one has no display size or it is not at most
+        half the image's (then one pass draws everything)."""
+        shown = [sizes.get(p.name) for b in batches for p in b]
+        if not shown or any(s is None for s in shown):
+            return None
+        w, h = self._session.size
+        scale = max(max(s[0] / w, s[1] / h) for s in shown if s is not None)
+        if scale > 0.5:
+            return None
+        return (max(1, math.ceil(w * scale)), max(1, math.ceil(h * scale)))
+
+    def _display_pass(
+        self,
+        frame: DisplayFrame,
+        program: CompiledProgram,
+        outputs: Sequence[tuple[Probe, int, str | None]],
+        slot: int,
+        at: tuple[int, int] | None,
+        exact: bool,
+        raw_final: bool,
+    ) -> None:
+        """One kept pass of ``frame`` (``at``: drawn at that size, for its views only),
+        its final image and views mapped for display."""
+        from shaderbench.render.viewpass import DisplayView
+
+        straight = not raw_final and slot == 0
+        targets = self.kept_pass(program, outputs, slot, final_rgba8=straight, size=at)
+        sizes = frame.request[1]
+        if straight:  # drawn as the display shows it: the target is the display
+            frame.display[FINAL] = DisplayView(targets.textures[0], "rgb", (0.0, 1.0))
+        elif slot == 0:
+            frame.sources[FINAL] = (targets, 0)
+            frame.display[FINAL] = self._gl.display.show_final(
+                FINAL, targets.textures[0], sizes.get(FINAL)
+            )
+        for probe, location, glsl_type in outputs:
+            frame.sources[probe.name] = (targets, location)
+            frame.shown[probe.name] = (components(glsl_type), sizes.get(probe.name))
+            self._show(frame, probe.name, exact)
 
     def _show(self, frame: DisplayFrame, name: str, exact: bool) -> None:
         """Map view ``name`` of ``frame`` into its display texture. Not ``exact``: the view
@@ -283,10 +332,12 @@ class Frames:
             stats = replace(last, exact=False)
         else:
             stride = 1
+            w, h = texture.size
             if not exact and shown_at is not None:
-                w, h = texture.size
                 stride = max(1, min(w // max(1, shown_at[0]), h // max(1, shown_at[1])))
             stats = display.stats(texture, comps, depth=targets.depth, stride=stride)
+            if targets.size != frame.size:  # shaded smaller: the counts estimate the view's
+                stats = scaled_counts(stats, frame.size[0] * frame.size[1] / (w * h))
             if stats.exact:
                 self._last_stats[(name, comps)] = stats
         frame.display[name] = display.show(
@@ -303,10 +354,16 @@ class Frames:
 
     def refine_display(self, frame: DisplayFrame) -> bool:
         """Give the views of ``frame`` whose statistics were sampled their exact ones (the
-        passes kept on the GPU are mapped again, nothing is drawn); True if any was."""
+        passes kept on the GPU are mapped again, nothing is drawn; views shaded smaller
+        while dragging are drawn again in full, with the final image); True if any was."""
         names = [n for n, v in frame.display.items() if not getattr(v, "exact", True)]
         if not names or not all(frame.sources[n][0].current for n in names):
             return False
+        if frame.shaded is not None:
+            views, sizes = frame.request
+            raw_final = FINAL in frame.sources
+            frame.adopt(self.render_display(views, None, frame.overlays, sizes, True, raw_final))
+            return True
         for name in names:
             self._show(frame, name, True)
         return True

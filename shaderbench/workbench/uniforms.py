@@ -119,13 +119,15 @@ class Uniforms:
         values.update(s.uniform_overrides)
         return values
 
-    def system_uniforms(self) -> dict[str, Any]:
+    def system_uniforms(self, size: tuple[int, int] | None = None) -> dict[str, Any]:
         """The uniforms the workbench provides: its own names (``glsl.contract``) and every
-        uniform a binding feeds (``matVP`` -> view_projection), in its declared type."""
+        uniform a binding feeds (``matVP`` -> view_projection), in its declared type.
+        ``size``: the pixels of a pass drawn at another size than the session's (of the
+        same aspect: views shaded at their thumbnails' size)."""
         from shaderbench.geometry.system_values import system_values, value_for
 
         s = self._session
-        w, h = s.size
+        w, h = size or s.size
         cam = self.camera
         model = self.model_matrix()
         view, projection = cam.view_matrix(), cam.projection_matrix(w / h)
@@ -160,6 +162,7 @@ class Uniforms:
         folded: Collection[str] = (),
         report: bool = True,
         values: Mapping[str, Any] | None = None,
+        size: tuple[int, int] | None = None,
     ) -> dict[str, Any]:
         """Write the system and user uniforms ``program`` declares (uniform blocks laid
         out std140 included); report mismatches (in the session's ``uniforms`` warnings).
@@ -167,14 +170,15 @@ class Uniforms:
 
         ``folded`` are uniforms a specialised program holds as constants (not missing);
         ``report=False`` leaves the warnings as they are (a program drawn beside the one in
-        use, such as the A/B baseline). Returns the values written (name -> value; an array
-        by its base name).
+        use, such as the A/B baseline). ``size``: the pass's pixels (see
+        :meth:`system_uniforms`). Returns the values written (name -> value; an array by its
+        base name).
         """
         from shaderbench.render.renderer import uniform_bytes
 
         given = values or {}
         literals = self._session.literals
-        values = {**self.uniform_values(), **given, **self.system_uniforms(), **literals}
+        values = {**self.uniform_values(), **given, **self.system_uniforms(size), **literals}
         problems = self._unmatched(program, folded)
         out = {}
         missing: list[tuple[str, str]] = []
