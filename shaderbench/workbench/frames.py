@@ -251,10 +251,11 @@ class Frames:
         sizes = dict(display_sizes or {})
         batches = self._batches(views, size) or [[]]
         shade = None if exact else self._shade_size(batches, sizes)
-        # (display slot, probes, pass size): with a shading size the final image is alone
-        plan = [(0, [], None), *((k + 1, b, shade) for k, b in enumerate(batches))]
+        # (display slot, probes, pass size)
         if shade is None:
             plan = [(k, b, None) for k, b in enumerate(batches)]
+        else:  # the final image alone, in full; the views at the shading size
+            plan = [(0, [], None), *((k + 1, b, shade) for k, b in enumerate(batches))]
         frame = DisplayFrame(self._session.size, passes=len(plan), overlays=overlays)
         frame.shaded, frame.request = shade, (tuple(views or ()), sizes)
         self._last_straight = not raw_final
