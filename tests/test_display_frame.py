@@ -249,3 +249,18 @@ def test_u_resolution_is_the_pass_size_when_shaded_smaller(gl_context, tmp_path,
             got = np.array(w.view_value("screen", dragging, x, y))[:2]
             want = np.array(w.view_value("screen", eager, x, y))[:2]
             assert np.abs(got - want).max() < 0.05, (x, y, got, want)
+
+
+def test_the_final_image_does_not_change_when_a_drag_pauses_with_msaa(wb):
+    from dataclasses import replace
+
+    m = wb.manifest
+    wb._session.set_loaded(replace(m, render=replace(m.render, msaa=4)))
+    wb._session.changed()
+    names = ["N", "diffuse"]
+    sizes = {n: (24, 18) for n in names}
+    dragging = wb.render(views=names, display=True, display_sizes=sizes, exact=False)
+    assert dragging.shaded is not None
+    during = dragging.rgba8.copy()
+    assert wb.refine_display(dragging)
+    np.testing.assert_array_equal(dragging.rgba8, during)  # no edge smoothing appears

@@ -127,11 +127,17 @@ class Frames:
         slot: int,
         final_rgba8: bool = False,
         size: tuple[int, int] | None = None,
+        single_sample: bool = False,
     ) -> PassTargets:
         """One pass of ``program`` left on the GPU in the display slot ``slot``
         (``final_rgba8``: its final image straight into 8 bits, see ``DrawOptions``;
-        ``size``: drawn at that size, of the image's aspect, instead of the image's)."""
+        ``size``: drawn at that size, of the image's aspect, instead of the image's;
+        ``single_sample``: without the manifest's MSAA, as a pass with views draws)."""
+        from dataclasses import replace
+
         args, options, comps = self._prepare(program, outputs, final_rgba8=final_rgba8, size=size)
+        if single_sample:
+            options = replace(options, msaa=1)
         return self._gl.renderer.draw_kept(
             **args,
             size=size or self._session.size,
@@ -303,7 +309,12 @@ class Frames:
         from shaderbench.render.viewpass import DisplayView
 
         straight = not raw_final and slot == 0
-        targets = self.kept_pass(program, outputs, slot, final_rgba8=straight, size=at)
+        # the final image drawn alone beside views shaded smaller is single-sampled, as the
+        # pass with the views draws it when the drag pauses: the image does not change then
+        alone = frame.shaded is not None and slot == 0
+        targets = self.kept_pass(
+            program, outputs, slot, final_rgba8=straight, size=at, single_sample=alone
+        )
         sizes = frame.request[1]
         if straight:  # drawn as the display shows it: the target is the display
             frame.display[FINAL] = DisplayView(targets.textures[0], "rgb", (0.0, 1.0))
