@@ -931,3 +931,36 @@ def test_write_atomic_keeps_mode_and_leaves_no_temp_file(tmp_path):
     assert copy_path(target) == tmp_path / "a.mine.2.frag"
     with pytest.raises(OSError, match="cannot write"):
         write_atomic(tmp_path / "no" / "such" / "dir.frag", "x")
+
+
+@pytest.mark.gui
+def test_dragging_a_slider_shades_the_views_small_then_in_full(xvfb, project):
+    seen: dict[str, Any] = {}
+
+    def body(ctx, state):
+        first_frame(ctx, state)
+        wait_for(ctx, lambda: len(state.frame.views) >= 6, "the views")
+        ctx.set_ref("Uniforms")
+        info = ctx.item_info("**/##u_kd")
+        rect = info.rect_full
+        x0, x1 = rect.min.x + 8.0, rect.max.x - 8.0
+        y = (rect.min.y + rect.max.y) / 2.0
+        ctx.mouse_move_to_pos((x0 + 0.3 * (x1 - x0), y))
+        ctx.mouse_down(0)
+        frame_id = state.frame_id
+        ctx.mouse_move_to_pos((x0 + 0.7 * (x1 - x0), y))
+        wait_for(ctx, lambda: state.frame_id > frame_id, "a frame while dragging")
+        frame = state.frame
+        seen["shaded"] = frame.shaded
+        seen["view_size"] = frame.sources["N"][0].size
+        seen["final_size"] = frame.sources["final"][0].size
+        ctx.mouse_up(0)
+        wait_for(ctx, lambda: state.frame.shaded is None, "the views drawn in full")
+        seen["exact"] = all(v.exact for v in state.frame.display.values())
+        seen["refined_size"] = state.frame.sources["N"][0].size
+
+    drive(project, body)
+    full = (512, 512)
+    assert seen["shaded"] is not None and seen["shaded"][0] <= full[0] // 2
+    assert seen["view_size"] == seen["shaded"] and seen["final_size"] == full
+    assert seen["exact"] and seen["refined_size"] == full
