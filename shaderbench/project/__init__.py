@@ -25,6 +25,7 @@ from shaderbench.project.manifest import (
     find_manifest,
     load_manifest,
     save_uniform_values,
+    shortest_float32,
 )
 
 __all__ = [
@@ -49,4 +50,5 @@ __all__ = [
     "find_manifest",
     "load_manifest",
     "save_uniform_values",
+    "shortest_float32",
 ]

@@ -87,6 +87,7 @@ __all__ = [
     "load_manifest",
     "parse_uniform_value",
     "save_uniform_values",
+    "shortest_float32",
 ]
 
 #: The manifest's file name inside a project folder.
@@ -1106,7 +1107,7 @@ def load_manifest(project: Path | str) -> Manifest:
 # --------------------------------------------------------------------------- saving
 
 
-def _float32_text(x: float) -> float:
+def shortest_float32(x: float) -> float:
     """The shortest decimal that is the same float32 as ``x`` (uniforms are float32 on the
     GPU), so a slider's 0.10000000149011612 is saved as 0.1."""
     try:
@@ -1130,9 +1131,9 @@ def _saved_value(new: object, old: UniformValue, key: str) -> UniformValue:
         return expect_bool(new, key)
     if isinstance(old, tuple):
         vec = expect_vec(new, key, len(old), labels="(the shape of the current value)")
-        return tuple(_float32_text(x) for x in vec)
+        return tuple(shortest_float32(x) for x in vec)
     number = expect_number(new, key, note="the current value is a number")
-    return int(number) if isinstance(old, int) and number.is_integer() else _float32_text(number)
+    return int(number) if isinstance(old, int) and number.is_integer() else shortest_float32(number)
 
 
 def _set_toml_value(container: Any, key: str, value: UniformValue) -> None:
@@ -1157,8 +1158,8 @@ def _saved_leaf(new: object, entry: UniformEntry) -> Any:
     as their shortest float32 text."""
     value = leaf_value(new, entry.glsl_type, entry.key)
     if isinstance(value, tuple):
-        return tuple(_float32_text(x) if type(x) is float else x for x in value)
-    return _float32_text(value) if type(value) is float else value
+        return tuple(shortest_float32(x) if type(x) is float else x for x in value)
+    return shortest_float32(value) if type(value) is float else value
 
 
 def save_uniform_values(

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 import re
-import struct
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -44,6 +43,7 @@ from shaderbench.glsl.bindings import (
     SYSTEM_VALUES,
 )
 from shaderbench.glsl.interface import ShaderInterface, merge_interfaces, read_interface
+from shaderbench.project import shortest_float32
 
 __all__ = ["HLSL_SUFFIXES", "sprj_plan"]
 
@@ -98,20 +98,6 @@ def _euler_xyz_degrees(r: Mat3) -> list[float]:
 
 def _tidy(x: float) -> float:
     return round(x, 4) + 0.0
-
-
-def _f32(x: float) -> float:
-    """The shortest decimal that is the same float32 as ``x``: SHADERed writes float32
-    values in full (``0.800000012``); the manifest gets ``0.8``."""
-    try:
-        target = struct.pack("<f", x)
-    except OverflowError:
-        return x
-    for digits in range(1, 10):
-        short = float(f"{x:.{digits}g}")
-        if struct.pack("<f", short) == target:
-            return short
-    return x
 
 
 # --------------------------------------------------------------------------- the item
@@ -377,7 +363,7 @@ def _value(var: SprjVariable, values: tuple[str, ...]) -> Any:
         elif glsl.startswith(("i", "int")):
             items = [int(float(v)) for v in values[:n]]
         else:
-            items = [_f32(float(v)) for v in values[:n]]
+            items = [shortest_float32(float(v)) for v in values[:n]]
     except ValueError:
         return None
     return items[0] if n == 1 else tuple(items)
@@ -616,7 +602,7 @@ def sprj_plan(path: Path | str, name: str | None = None) -> ImportPlan:
     scale = max((abs(x) for x in (plan.model or {}).get("scale", [1.0])), default=1.0)
     plan.scene = _scene(plan.camera, radius * scale)
     if project.clear_color is not None:
-        plan.clear_color = [_f32(c) for c in project.clear_color[:3]]
+        plan.clear_color = [shortest_float32(c) for c in project.clear_color[:3]]
         report.kept.append(f"clear colour {plan.clear_color} (alpha left at 1)")
     _variables(p, item, interface, plan)
     _layout(p, interface, plan)
