@@ -192,6 +192,8 @@ def test_views_are_shaded_at_their_thumbnails_size_while_dragging(wb):
     # a view's texel is the sample of the grid covering the pixel: near the exact value
     near = np.array(wb.view_value("N", dragging, 48, 36))
     assert np.abs(near - np.array(wb.view_value("N", eager, 48, 36))).max() < 0.1
+    with pytest.raises(RenderError, match="outside the 96x72 image"):
+        dragging.texel("N", 96, 0)
     # when the drag pauses the views are drawn in full: the exact frame, in place
     assert wb.refine_display(dragging)
     assert dragging.shaded is None and dragging.sources["N"][0].size == SIZE

@@ -106,7 +106,9 @@ class DisplayFrame:
         covers (x, y))."""
         targets, location = self._source(name)
         (w, h), (tw, th) = self.size, targets.size
-        if (tw, th) != (w, h) and 0 <= x < w and 0 <= y < h:
+        if (tw, th) != (w, h):
+            if not (0 <= x < w and 0 <= y < h):  # named at the image's size, not the grid's
+                raise RenderError(f"pixel ({x}, {y}) is outside the {w}x{h} image")
             x, y = x * tw // w, y * th // h
         return targets.read_texel(location, x, y)
 
