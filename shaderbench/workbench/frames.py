@@ -61,12 +61,14 @@ class Frames:
         report: bool = True,
         final_rgba8: bool = False,
         size: tuple[int, int] | None = None,
+        single_sample: bool = False,
     ) -> tuple[dict[str, Any], DrawOptions, list[int]]:
         """Mesh, textures and uniforms ready for ``program``: (draw arguments, options,
         channels of each location). ``report=False``: the uniform checks leave the
         session's warnings alone (a program drawn beside the one in use). ``final_rgba8``:
         the options draw the final image into 8 bits (``DrawOptions.final_rgba8``).
-        ``size``: the pass's pixels when not the session's (``u_resolution`` follows)."""
+        ``size``: the pass's pixels when not the session's (``u_resolution`` follows).
+        ``single_sample``: without the manifest's MSAA."""
         from shaderbench.render.renderer import DrawOptions
 
         gpu = self._assets.ensure_mesh()
@@ -76,8 +78,9 @@ class Frames:
         self._uniforms.checked(program, folded=folded, report=report, size=size)
         m = self._session.manifest
         opts = m.render
+        msaa = 1 if single_sample else opts.msaa
         options = DrawOptions(
-            opts.cull, opts.depth_test, opts.msaa, opts.wireframe, m.clear_color, final_rgba8
+            opts.cull, opts.depth_test, msaa, opts.wireframe, m.clear_color, final_rgba8
         )
         n = 1 + max((loc for _, loc, _ in outputs), default=0)
         comps = [4] * n  # the user's own outputs: RGBA
@@ -133,11 +136,9 @@ class Frames:
         (``final_rgba8``: its final image straight into 8 bits, see ``DrawOptions``;
         ``size``: drawn at that size, of the image's aspect, instead of the image's;
         ``single_sample``: without the manifest's MSAA, as a pass with views draws)."""
-        from dataclasses import replace
-
-        args, options, comps = self._prepare(program, outputs, final_rgba8=final_rgba8, size=size)
-        if single_sample:
-            options = replace(options, msaa=1)
+        args, options, comps = self._prepare(
+            program, outputs, final_rgba8=final_rgba8, size=size, single_sample=single_sample
+        )
         return self._gl.renderer.draw_kept(
             **args,
             size=size or self._session.size,
